@@ -8,6 +8,7 @@ mod calibrate;
 mod check;
 mod convert;
 mod edit;
+mod frames;
 mod pose_cmd;
 mod run;
 mod source;
@@ -45,6 +46,9 @@ enum Command {
         /// control.interaction=current,desired,mean or scenario=NAME1,NAME2.
         #[arg(long, value_name = "KEY=V1,V2,...")]
         compare: Option<String>,
+        /// Camera in the loop: also write every N-th rendered frame as frames/frame_IIIIII.png.
+        #[arg(long, value_name = "every=N", value_parser = frames::parse_every)]
+        frames: Option<usize>,
     },
     /// Camera calibration (grid images or CSV views) or hand-eye calibration (see docs/calibration.md).
     #[command(subcommand)]
@@ -195,9 +199,9 @@ fn check_command(file: &str) -> Result<bool> {
 
 fn dispatch(cli: Cli) -> Result<bool> {
     match cli.command {
-        None => run::run(None, None, None)?,
-        Some(Command::Run { scenario, out, compare }) => {
-            run::run(scenario.as_deref(), out.as_deref(), compare.as_deref())?
+        None => run::run(None, None, None, None)?,
+        Some(Command::Run { scenario, out, compare, frames }) => {
+            run::run(scenario.as_deref(), out.as_deref(), compare.as_deref(), frames)?
         }
         Some(Command::Calibrate(cmd)) => calibrate::calibrate(&cmd)?,
         Some(Command::Track(cmd)) => track::track(&cmd)?,

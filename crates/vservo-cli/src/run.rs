@@ -10,6 +10,7 @@ use vservo::sim::runner::{RunOptions, RunResult, Simulation};
 
 use crate::convert;
 use crate::edit::{self, Variant};
+use crate::frames;
 use crate::source::{self, Loaded};
 use vservo::report::{self, ReportInput, RunData, Staging};
 
@@ -77,30 +78,40 @@ pub fn open_output(out: &Path) -> Result<Staging> {
 /// eigenvalue of `L̂⁺L` at every iteration (`RunOptions::analysis`). An
 /// iteration whose eigen-decomposition does not converge has no value there
 /// (and is not plotted); the run itself is unaffected.
-fn simulate(loaded: &Loaded) -> Result<(RunResult, RunData, Option<String>)> {
+///
+/// With the camera in the loop, frames are kept every `every` iterations
+/// (`--frames every=N`), or often enough for the report's animation.
+fn simulate(loaded: &Loaded, every: Option<usize>) -> Result<(RunResult, RunData, Option<String>)> {
     let s = &loaded.scenario;
     let mut sim = Simulation::new(s).with_context(|| format!("cannot set up the simulation of `{}`", s.name))?;
+    let frames_every = frames::period(&sim, every)?;
     let result = sim
-        .run(RunOptions { record: true, analysis: true })
+        .run(RunOptions { record: true, analysis: true, frames_every })
         .with_context(|| format!("the simulation of `{}` failed", s.name))?;
-    let data = convert::run_data(&sim, s, &loaded.text, &result);
+    let mut data = convert::run_data(&sim, s, &loaded.text, &result);
+    data.camera = frames::camera_frames(&sim, &result.frames)
+        .with_context(|| format!("cannot draw the frames of `{}`", s.name))?;
     Ok((result, data, None))
 }
 
 /// `vservo run`.
-pub fn run(scenario: Option<&str>, out: Option<&Path>, compare: Option<&str>) -> Result<()> {
+///
+/// `frames`: `--frames every=N`, also write every N-th frame as a PNG file
+/// in `frames/` (`frames-LABEL/` in a comparison).
+pub fn run(scenario: Option<&str>, out: Option<&Path>, compare: Option<&str>, frames: Option<usize>) -> Result<()> {
     let plan = plan(scenario, compare)?;
     let out = out.map(Path::to_path_buf).unwrap_or_else(|| plan.default_out.clone());
     let staging = open_output(&out)?;
     let t0 = Instant::now();
     let runs: Vec<(RunResult, RunData, Option<String>)> =
-        plan.variants.par_iter().map(|v| simulate(&v.loaded)).collect::<Result<_>>()?;
+        plan.variants.par_iter().map(|v| simulate(&v.loaded, frames)).collect::<Result<_>>()?;
     let elapsed = t0.elapsed();
     for w in runs.iter().filter_map(|r| r.2.as_ref()) {
         eprintln!("warning: {w}");
     }
     let dir = staging.path().to_path_buf();
     let mut names = Vec::new();
+    let mut frame_dirs = Vec::new();
     let mut write = |name: String, bytes: &[u8]| -> Result<()> {
         std::fs::write(dir.join(&name), bytes)
             .with_context(|| format!("cannot write {}", dir.join(&name).display()))?;
@@ -114,7 +125,12 @@ pub fn run(scenario: Option<&str>, out: Option<&Path>, compare: Option<&str>) ->
             write(format!("image_points{suffix}.csv"), rec.image_points_csv().as_bytes())?;
         }
         write(format!("scenario{suffix}.toml"), v.loaded.text.as_bytes())?;
+        if frames.is_some() {
+            frame_dirs.push(format!("frames{suffix}"));
+            frames::write_frames(&dir.join(frame_dirs.last().map_or("frames", String::as_str)), &result.frames)?;
+        }
     }
+    names.extend(frame_dirs);
     let labelled: Vec<(String, RunData)>;
     let input = if plan.comparison {
         labelled = plan.variants.iter().zip(&runs).map(|(v, (_, d, _))| (v.label.clone(), d.clone())).collect();

@@ -178,7 +178,7 @@ pub(crate) fn run_sample(s: &Scenario, c_m_o: &Pose) -> (SampleOutcome, usize, f
         Ok(sim) => sim,
         Err(e) => return (SampleOutcome::Error, 0, f64::NAN, Some(e.to_string())),
     };
-    match sim.run(RunOptions { record: false, analysis: false }) {
+    match sim.run(RunOptions { record: false, analysis: false, frames_every: 0 }) {
         Ok(r) => (SampleOutcome::Run(r.outcome), r.iterations, r.final_error, None),
         Err(e) => (SampleOutcome::Error, 0, f64::NAN, Some(e.to_string())),
     }

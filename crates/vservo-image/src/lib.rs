@@ -51,6 +51,7 @@
 //! # Ok::<(), vservo_image::ImageError>(())
 //! ```
 
+pub mod animation;
 mod error;
 pub mod grid;
 mod image;

@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 pub use error::{ReportError, Result};
-pub use model::{IterationRecord, PoseRecord, RunData, SweepData, SweepSample};
+pub use model::{CameraFrames, IterationRecord, PoseRecord, RunData, SweepData, SweepSample};
 pub use output::Staging;
 pub use pages::render_sweep_into;
 pub use plots::{Plot, plot_size, plots_for, render_png, render_svg};
@@ -126,6 +126,21 @@ pub fn write_report<'a>(out_dir: &Path, input: impl Into<ReportInput<'a>>) -> Re
     staging.commit(&names)
 }
 
+/// The camera-in-the-loop frames and animation of every run, as files.
+fn write_camera_frames(dir: &Path, input: &ReportInput<'_>) -> Result<Vec<String>> {
+    let mut names = Vec::new();
+    for (k, (_, r)) in input.runs().iter().enumerate() {
+        let Some(c) = &r.camera else { continue };
+        for (what, bytes) in [("first", &c.first_png), ("last", &c.last_png), ("animation", &c.animation_png)] {
+            let name = pages::run::camera_file_name(what, input.is_comparison().then_some(k));
+            let path = dir.join(&name);
+            std::fs::write(&path, bytes).map_err(ReportError::io("write", &path))?;
+            names.push(name);
+        }
+    }
+    Ok(names)
+}
+
 /// Renders the report of `input` (every plot as SVG and PNG, then
 /// `report.html`) into the folder `dir` (a [`Staging`] folder, typically)
 /// and returns the names of the files written.
@@ -145,6 +160,7 @@ pub fn render_report_into(dir: &Path, input: &ReportInput<'_>) -> Result<Vec<Str
         figures.push((plot, png, plot_size(plot, input)));
         names.push(png_name);
     }
+    names.extend(write_camera_frames(dir, input)?);
     let page = pages::render_html(input, &figures);
     let html_path = dir.join(REPORT_HTML);
     std::fs::write(&html_path, page).map_err(ReportError::io("write", &html_path))?;

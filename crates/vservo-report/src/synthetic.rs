@@ -69,6 +69,7 @@ pub fn exponential_run(name: &str, n: usize, lambda: f64) -> RunData {
         desired_image_points: DESIRED.iter().copied().map(Some).collect(),
         image_size: (640, 480),
         desired_pose: Some(PoseRecord::new(t_goal, [0.0; 3])),
+        camera: None,
     }
 }
 
@@ -102,6 +103,7 @@ fn filled(n: usize, value: f64, points: Option<[f64; 2]>) -> RunData {
         desired_image_points: vec![points],
         image_size: (0, 0),
         desired_pose: Some(PoseRecord::new([value; 3], [value; 3])),
+        camera: None,
         ..Default::default()
     }
 }

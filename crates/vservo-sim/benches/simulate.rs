@@ -33,7 +33,7 @@ fn simulate(c: &mut Criterion) {
     group.bench_function("ibvs-4-points 1000 iterations, recorded", |b| {
         b.iter(|| {
             let mut sim = Simulation::new(black_box(&s)).expect("builds");
-            black_box(sim.run(RunOptions { record: true, analysis: false }).expect("runs"))
+            black_box(sim.run(RunOptions { record: true, analysis: false, frames_every: 0 }).expect("runs"))
         })
     });
     group.finish();

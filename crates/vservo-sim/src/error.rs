@@ -76,6 +76,19 @@ pub enum SimError {
         /// Why it is rejected.
         reason: &'static str,
     },
+    /// An error of the image layer (`vservo-image`: rendering, a frame
+    /// that cannot be measured at all).
+    /// (The image error's message: `ImageError` holds an `io::Error`,
+    /// which is neither `Clone` nor `PartialEq`.)
+    #[error("image: {0}")]
+    Image(String),
+    /// The desired features of a camera-in-the-loop run cannot be measured
+    /// on the frame rendered at the desired pose.
+    #[error("the desired frame cannot be measured: {reason}")]
+    DesiredFrame {
+        /// Why (which dot, or the region).
+        reason: String,
+    },
     /// A caller-owned output matrix does not have the required shape.
     #[error("output matrix for {what} must be {rows}x{cols}, got {got_rows}x{got_cols}")]
     OutputShape {
@@ -90,6 +103,15 @@ pub enum SimError {
         /// Columns of the given matrix.
         got_cols: usize,
     },
+}
+
+impl From<vservo_image::ImageError> for SimError {
+    fn from(e: vservo_image::ImageError) -> Self {
+        match e {
+            vservo_image::ImageError::Core(e) => SimError::Core(e),
+            e => SimError::Image(e.to_string()),
+        }
+    }
 }
 
 /// `Err(SimError::NonFinite)` unless every value is finite.

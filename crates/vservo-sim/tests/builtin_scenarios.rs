@@ -18,7 +18,9 @@ fn scenario(name: &str) -> Scenario {
 /// Runs a scenario with recording.
 fn run_scenario(s: &Scenario) -> (RunResult, Recording) {
     let mut sim = Simulation::new(s).unwrap_or_else(|e| panic!("{}: {e}", s.name));
-    let mut r = sim.run(RunOptions { record: true, analysis: false }).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+    let mut r = sim
+        .run(RunOptions { record: true, analysis: false, frames_every: 0 })
+        .unwrap_or_else(|e| panic!("{}: {e}", s.name));
     let rec = r.recording.take().expect("recorded");
     println!("{}: {} after {} iterations: {}", s.name, r.outcome, r.iterations, r.message);
     (r, rec)

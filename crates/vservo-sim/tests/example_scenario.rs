@@ -15,7 +15,7 @@ fn example() -> Scenario {
 fn example_converges_and_writes_csv() {
     let s = example();
     let mut sim = Simulation::new(&s).expect("builds");
-    let r = sim.run(RunOptions { record: true, analysis: false }).expect("runs");
+    let r = sim.run(RunOptions { record: true, analysis: false, frames_every: 0 }).expect("runs");
     println!("{:?} after {} iterations: {}", r.outcome, r.iterations, r.message);
     assert_eq!(r.outcome, Outcome::Converged);
     assert!(r.final_error < 1e-6);

@@ -17,7 +17,8 @@ fn parse(text: &str) -> Scenario {
 
 fn run(s: &Scenario) -> (RunResult, Recording) {
     let mut sim = Simulation::new(s).unwrap_or_else(|e| panic!("{e}"));
-    let mut r = sim.run(RunOptions { record: true, analysis: false }).unwrap_or_else(|e| panic!("{e}"));
+    let mut r =
+        sim.run(RunOptions { record: true, analysis: false, frames_every: 0 }).unwrap_or_else(|e| panic!("{e}"));
     println!("{}: {} after {} iterations: {}", s.name, r.outcome, r.iterations, r.message);
     let rec = r.recording.take().expect("recorded");
     (r, rec)
@@ -277,7 +278,7 @@ fn analysis_and_accessors() {
     let desired = sim.desired_image_points();
     let [u, v] = desired[0].expect("visible");
     assert!((u - (320.0 - 800.0 * 0.1 / 0.75)).abs() < 1e-9 && (v - (240.0 - 800.0 * 0.1 / 0.75)).abs() < 1e-9);
-    let r = sim.run(RunOptions { record: true, analysis: true }).expect("runs");
+    let r = sim.run(RunOptions { record: true, analysis: true, frames_every: 0 }).expect("runs");
     let rec = r.recording.expect("recorded");
     assert!(rec.rows().iter().all(|r| r.stability_margin.is_some_and(|m| m > 0.0)));
     // From another initial pose.
@@ -293,7 +294,10 @@ fn builtins_without_recording() {
     for name in ["rotation-180-mean", "ibvs-local-minimum", "pan-tilt-tracking-pi"] {
         let b = builtin::get(name).expect("built in");
         let s = Scenario::from_toml(b.text, b.name).expect("valid");
-        let with = Simulation::new(&s).expect("b").run(RunOptions { record: true, analysis: false }).expect("r");
+        let with = Simulation::new(&s)
+            .expect("b")
+            .run(RunOptions { record: true, analysis: false, frames_every: 0 })
+            .expect("r");
         let without = Simulation::new(&s).expect("b").run(RunOptions::default()).expect("r");
         assert_eq!((with.outcome, with.iterations), (without.outcome, without.iterations), "{name}");
         assert_eq!(with.final_c_m_o, without.final_c_m_o);

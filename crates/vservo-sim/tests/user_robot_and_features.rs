@@ -108,7 +108,7 @@ fn gantry() -> Gantry {
 fn a_user_robot_with_a_user_feature_converges() {
     let s = translation_only();
     let mut sim = Simulation::builder(&s).robot(gantry()).feature(Centre).build().expect("valid");
-    let r = sim.run(RunOptions { record: true, analysis: false }).expect("runs");
+    let r = sim.run(RunOptions { record: true, analysis: false, frames_every: 0 }).expect("runs");
     assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
     let rec = r.recording.expect("recorded");
     // 8 rows of the four points, then 2 of the user's centre.

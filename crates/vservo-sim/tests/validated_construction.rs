@@ -82,7 +82,7 @@ fn a_huge_gain_with_speed_limits_moves_at_the_limit() {
     s.control.gain = GainSpec::Constant(1e200);
     s.max_iterations = 1000;
     let mut sim = Simulation::new(&s).expect("valid");
-    let r = sim.run(RunOptions { record: true, analysis: false }).expect("runs");
+    let r = sim.run(RunOptions { record: true, analysis: false, frames_every: 0 }).expect("runs");
     let rec = r.recording.as_ref().expect("recorded");
     let first = rec.rows()[0];
     let v = first.applied.fixed_rows::<3>(0).norm();

@@ -105,6 +105,16 @@ impl PlaneMap {
     }
 }
 
+/// Shapes on the plane `Z = 0` of one frame, seen from the camera at
+/// `c_m_o` (the frame's pose in the camera frame).
+#[derive(Debug, Clone, Copy)]
+pub struct Layer<'a> {
+    /// The shapes, in the layer's plane coordinates (m).
+    pub shapes: &'a [Shape],
+    /// Pose of the layer's frame in the camera frame.
+    pub c_m_o: Pose,
+}
+
 /// What the renderer does besides the geometry.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RenderSettings {
@@ -140,6 +150,7 @@ pub struct Renderer {
     tmp: Vec<f32>,
     kernel: Vec<f32>,
     outline: Vec<Point2<f64>>,
+    size: (usize, usize),
 }
 
 impl Renderer {
@@ -171,7 +182,15 @@ impl Renderer {
             let sum: f32 = kernel.iter().sum();
             kernel.iter_mut().for_each(|k| *k /= sum);
         }
-        Ok(Self { settings, rng: NoiseRng::new(seed), buf: Vec::new(), tmp: Vec::new(), kernel, outline: Vec::new() })
+        Ok(Self {
+            settings,
+            rng: NoiseRng::new(seed),
+            buf: Vec::new(),
+            tmp: Vec::new(),
+            kernel,
+            outline: Vec::new(),
+            size: (0, 0),
+        })
     }
 
     /// The settings.
@@ -198,17 +217,65 @@ impl Renderer {
         c_m_o: &Pose,
         out: &mut GrayImage,
     ) -> Result<()> {
+        self.render_layers(&[Layer { shapes, c_m_o: *c_m_o }], camera, out)
+    }
+
+    /// Renders several planes into one image: each [`Layer`] is a set of
+    /// shapes on the plane `Z = 0` of its own frame, seen from its pose;
+    /// layers are drawn in order (later ones on top, no depth test), then
+    /// blur, illumination and noise are applied once.
+    ///
+    /// Errors: as [`render`](Self::render).
+    pub fn render_layers(&mut self, layers: &[Layer<'_>], camera: &PinholeCamera, out: &mut GrayImage) -> Result<()> {
+        self.begin(out.width(), out.height());
+        for layer in layers {
+            self.draw_layer(layer.shapes, camera, &layer.c_m_o)?;
+        }
+        self.finish(out)
+    }
+
+    /// Starts a frame of `width x height` pixels filled with the
+    /// background; then [`draw_layer`](Self::draw_layer) as many times as
+    /// needed and [`finish`](Self::finish). (The same as
+    /// [`render_layers`](Self::render_layers) without building a list of
+    /// layers: nothing is allocated once the size is fixed.)
+    pub fn begin(&mut self, width: u32, height: u32) {
+        self.size = (width as usize, height as usize);
+        self.buf.clear();
+        self.buf.resize(self.size.0 * self.size.1, self.settings.background as f32);
+    }
+
+    /// Draws `shapes` on the plane `Z = 0` of the frame seen from `c_m_o`
+    /// on top of what the frame holds.
+    ///
+    /// Errors: [`ImageError::InvalidParameter`] for an invalid shape,
+    /// [`ImageError::Core`] for an invalid camera.
+    pub fn draw_layer(&mut self, shapes: &[Shape], camera: &PinholeCamera, c_m_o: &Pose) -> Result<()> {
         camera.validate()?;
         for s in shapes {
             s.validate()?;
         }
-        let (w, h) = (out.width() as usize, out.height() as usize);
-        self.buf.clear();
-        self.buf.resize(w * h, self.settings.background as f32);
+        let (w, h) = self.size;
         if let Some(map) = PlaneMap::new(camera, c_m_o) {
             for s in shapes {
                 self.draw(s, &map, w, h);
             }
+        }
+        Ok(())
+    }
+
+    /// Applies blur, illumination and noise to the frame and writes it
+    /// into `out`.
+    ///
+    /// Error [`ImageError::InvalidParameter`] when `out` is not of the
+    /// size given to [`begin`](Self::begin).
+    pub fn finish(&mut self, out: &mut GrayImage) -> Result<()> {
+        let (w, h) = self.size;
+        if (out.width() as usize, out.height() as usize) != (w, h) {
+            return Err(ImageError::InvalidParameter {
+                what: "output image",
+                reason: format!("is {}x{}, the frame was begun at {w}x{h}", out.width(), out.height()),
+            });
         }
         self.post(w, h);
         for (o, &v) in out.as_mut_slice().iter_mut().zip(&self.buf) {

@@ -6,5 +6,5 @@
 mod run;
 mod sweep;
 
-pub use run::{IterationRecord, PoseRecord, RunData, VELOCITY_NAMES};
+pub use run::{CameraFrames, IterationRecord, PoseRecord, RunData, VELOCITY_NAMES};
 pub use sweep::{SampleOutcome, SchemeStats, SweepData, SweepSample};

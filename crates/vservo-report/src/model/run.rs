@@ -130,6 +130,33 @@ pub struct RunData {
     pub image_size: (u32, u32),
     /// The desired camera pose `c*_m_o`, when the scenario defines one.
     pub desired_pose: Option<PoseRecord>,
+    /// Camera in the loop: the first and last rendered frames and an
+    /// animation of the run.
+    pub camera: Option<CameraFrames>,
+}
+
+/// The frames of a camera-in-the-loop run, as the PNG files the report
+/// embeds and writes.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct CameraFrames {
+    /// The first frame with the tracked features overlaid (PNG).
+    pub first_png: Vec<u8>,
+    /// Its iteration.
+    pub first_iteration: usize,
+    /// The last frame with the tracked features overlaid (PNG).
+    pub last_png: Vec<u8>,
+    /// Its iteration.
+    pub last_iteration: usize,
+    /// Size `(width, height)` of the two frames (pixels).
+    pub frame_size: (u32, u32),
+    /// The animation of the run (animated PNG).
+    pub animation_png: Vec<u8>,
+    /// Size of the animation's frames (pixels).
+    pub animation_size: (u32, u32),
+    /// Number of frames of the animation.
+    pub animation_frames: usize,
+    /// What the overlay shows, in words (legend of the marks).
+    pub legend: String,
 }
 
 impl RunData {

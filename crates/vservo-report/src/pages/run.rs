@@ -67,7 +67,8 @@ fn outcome_class(outcome: Option<Outcome>) -> &'static str {
             | Outcome::Diverged
             | Outcome::JointLimit
             | Outcome::IterationLimit
-            | Outcome::PoseLost,
+            | Outcome::PoseLost
+            | Outcome::TrackLost,
         ) => "bad",
         None => "",
     }
@@ -179,6 +180,53 @@ pub fn page_head(title: &str, subtitle: &str, figures: impl Iterator<Item = usiz
     html
 }
 
+/// The file name of a camera-in-the-loop image of the report (`what`:
+/// `first`, `last` or `animation`; `run`: the run's index in a comparison).
+pub fn camera_file_name(what: &str, run: Option<usize>) -> String {
+    match run {
+        None => format!("camera-{what}.png"),
+        Some(k) => format!("camera-{what}-{k}.png"),
+    }
+}
+
+/// The "Camera" section: first and last frames and the animation of every
+/// camera-in-the-loop run (nothing without one).
+fn camera_section(input: &ReportInput<'_>) -> String {
+    let runs = input.runs();
+    let mut html = String::new();
+    if runs.iter().all(|(_, r)| r.camera.is_none()) {
+        return html;
+    }
+    html.push_str("<section id=\"camera\">\n<h2>Camera</h2>\n");
+    for (k, (label, r)) in runs.iter().enumerate() {
+        let Some(c) = &r.camera else { continue };
+        if input.is_comparison() {
+            let _ = writeln!(html, "<h3>{}</h3>", escape_html(label));
+        }
+        let run = input.is_comparison().then_some(k);
+        let (w, h) = c.frame_size;
+        let (aw, ah) = c.animation_size;
+        for (what, title, png, (w, h)) in [
+            ("first", format!("First frame (iteration {})", c.first_iteration), &c.first_png, (w, h)),
+            ("last", format!("Last frame (iteration {})", c.last_iteration), &c.last_png, (w, h)),
+            ("animation", format!("The run, {} frames", c.animation_frames), &c.animation_png, (aw, ah)),
+        ] {
+            let _ = write!(
+                html,
+                "<figure id=\"camera-{what}{suffix}\">\n<img alt=\"{alt}\" width=\"{w}\" height=\"{h}\" src=\"data:image/png;base64,{data}\">\n\
+                 <figcaption><b>{alt}.</b> {legend} <span class=\"files\">(<code>{file}</code>)</span></figcaption>\n</figure>\n",
+                suffix = run.map(|k| format!("-{k}")).unwrap_or_default(),
+                alt = escape_html(&title),
+                legend = escape_html(&c.legend),
+                data = base64_encode(png),
+                file = camera_file_name(what, run),
+            );
+        }
+    }
+    html.push_str("</section>\n");
+    html
+}
+
 /// The whole page for `input`, with `figures` = each plot and its PNG bytes
 /// (embedded as data URIs) and its size in pixels.
 pub fn render_html(input: &ReportInput<'_>, figures: &[(Plot, Vec<u8>, (u32, u32))]) -> String {
@@ -189,7 +237,9 @@ pub fn render_html(input: &ReportInput<'_>, figures: &[(Plot, Vec<u8>, (u32, u32
     );
     html.push_str("<section id=\"summary\">\n<h2>Summary</h2>\n");
     html.push_str(&summary_table(input));
-    html.push_str("</section>\n<section id=\"plots\">\n<h2>Plots</h2>\n");
+    html.push_str("</section>\n");
+    html.push_str(&camera_section(input));
+    html.push_str("<section id=\"plots\">\n<h2>Plots</h2>\n");
     for (plot, png, (w, h)) in figures {
         write_figure(&mut html, plot.stem(), plot.title(), plot.caption(), png, (*w, *h));
     }

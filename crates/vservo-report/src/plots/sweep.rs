@@ -138,6 +138,7 @@ fn outcome_colour(outcome: SampleOutcome) -> RGBColor {
         SampleOutcome::Run(Outcome::JointLimit) => RGBColor(140, 86, 75),
         SampleOutcome::Run(Outcome::IterationLimit) => RGBColor(127, 127, 127),
         SampleOutcome::Run(Outcome::PoseLost) => RGBColor(23, 190, 207),
+        SampleOutcome::Run(Outcome::TrackLost) => RGBColor(188, 189, 34),
         SampleOutcome::Error => RGBColor(40, 40, 40),
     }
 }

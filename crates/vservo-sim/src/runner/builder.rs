@@ -124,6 +124,7 @@ impl<'a> SimulationBuilder<'a> {
         let secondary = Secondaries::new(&scenario.secondary, robot.as_ref(), n_control)?;
         let n_targets = targets.len();
         let pose_source = super::pose_source::PoseSource::new(scenario, &geometry, &cams, &desired_c_m_o)?;
+        let camera = super::camera_loop::CameraLoop::new(scenario, &geometry, &cams, &desired_c_m_o)?;
         // Room for the scenario's rows and a generous share for the user's
         // features (a task grows when it must).
         let rows = 32 + 32 * self.features.len();
@@ -150,6 +151,7 @@ impl<'a> SimulationBuilder<'a> {
             de_dt: Vec::with_capacity(32),
             pose_source,
             estimated_c_m_o: vec![Pose::identity(); n_targets],
+            camera,
         })
     }
 }

@@ -13,7 +13,10 @@
 //! Depths in `L` are chosen per feature (`depth = current | desired |
 //! { constant }`).
 
-use super::world::{Cameras, Geometry};
+use super::{
+    camera_loop::ImageMeasurements,
+    world::{Cameras, Geometry},
+};
 use crate::scenario::{
     DepthSpec, FeatureFamily, FeatureSpec, RotationSpec, SegmentParamSpec, TranslationSpec, component_names,
 };
@@ -42,6 +45,27 @@ pub struct View<'a> {
     pub pose: &'a [Pose],
     /// Gaussian pixel noise (σ in px) and its generator, `None` for exact.
     pub noise: Option<(f64, &'a mut Lcg)>,
+    /// With the camera in the loop, what the tracker measured on the frame
+    /// (dot centres, region moments); they replace the projections.
+    pub image: Option<&'a ImageMeasurements>,
+}
+
+impl View<'_> {
+    /// Point `index` of target `target` seen at `c_p`: the tracked dot's
+    /// centre when the frame is measured, else the (noisy) projection;
+    /// `(x, y, u, v)` as [`image_point`].
+    fn point(
+        &mut self,
+        cams: &Cameras,
+        target: usize,
+        index: usize,
+        c_p: &Point3<f64>,
+    ) -> Result<(f64, f64, f64, f64)> {
+        match self.image.and_then(|m| m.dots.get(target)).and_then(|d| d.get(index)) {
+            Some(&(u, v)) => pixel_point(cams, u, v),
+            None => image_point(cams, c_p, &mut self.noise),
+        }
+    }
 }
 
 /// Reused buffers of a moment feature.
@@ -91,6 +115,12 @@ pub(super) fn image_point(
         u += *sigma * rng.normal();
         v += *sigma * rng.normal();
     }
+    pixel_point(cams, u, v)
+}
+
+/// A measured pixel `(u, v)` → `(x, y, u, v)`, `(x, y)` in metres through
+/// the estimated intrinsics.
+fn pixel_point(cams: &Cameras, u: f64, v: f64) -> Result<(f64, f64, f64, f64)> {
     if cams.xi != 0.0 {
         // Normalised coordinates of the unified model (before lifting).
         let c = &cams.estimated;
@@ -145,7 +175,7 @@ impl CompiledFeature {
                 normalization: MomentNormalization::new(1.0, 1.0)?,
                 choice: invariants.choice(),
             };
-            Self::fill_moments(&mut b, cams, &desired_c_m_o[spec.target], &mut None)?;
+            Self::fill_moments(&mut b, cams, &desired_c_m_o[spec.target], &mut None, None)?;
             b.normalization = MomentNormalization::from_desired(&b.moments, &b.polygon.plane)?;
             // A shape whose features are undefined (a square or a disc has no
             // principal axis, so no α) fails here, before the run.
@@ -157,17 +187,32 @@ impl CompiledFeature {
 
     /// Measures the moments seen from `c_m_o`: the plane from the true
     /// pose, the moments from the measured (noisy, coarsely calibrated)
-    /// image points.
+    /// image points, or from the frame (`image`: the measurements and the
+    /// target's index) with the camera in the loop.
     fn fill_moments(
         b: &mut MomentBuffers,
         cams: &Cameras,
         c_m_o: &Pose,
         noise: &mut Option<(f64, &mut Lcg)>,
+        image: Option<(&ImageMeasurements, usize)>,
     ) -> Result<()> {
         b.shape.project_into(c_m_o, &mut b.polygon)?;
+        if let Some((m, t)) = image
+            && let Some((mt, region)) = &m.moments
+            && *mt == t
+        {
+            return region.fill_core(&mut b.moments).map_err(|e| match e {
+                vservo_image::ImageError::Core(e) => e,
+                e => Error::InvalidParameter { what: "image moments", reason: e.to_string() },
+            });
+        }
+        let dots = image.and_then(|(m, t)| m.dots.get(t)).filter(|d| !d.is_empty());
         b.vertices.clear();
-        for o_p in b.shape.vertices() {
-            let (x, y, _, _) = image_point(cams, &c_m_o.transform_point(o_p), noise)?;
+        for (k, o_p) in b.shape.vertices().iter().enumerate() {
+            let (x, y, _, _) = match dots.and_then(|d| d.get(k)) {
+                Some(&(u, v)) => pixel_point(cams, u, v)?,
+                None => image_point(cams, &c_m_o.transform_point(o_p), noise)?,
+            };
             b.vertices.push(Point2::new(x, y));
         }
         match b.kind {
@@ -203,11 +248,12 @@ impl CompiledFeature {
                 | FeatureFamily::PixelPoint { point, .. }
                 | FeatureFamily::Polar { point, .. }),
             ) => {
-                for p in chosen(points, *point)? {
+                let base = point.unwrap_or(0);
+                for (k, p) in chosen(points, *point)?.iter().enumerate() {
                     let c_p = c_m_o.transform_point(p);
                     let cd_p = cd_m_oi.transform_point(p);
-                    let (x, y, u, v) = image_point(cams, &c_p, &mut current.noise)?;
-                    let (xd, yd, ud, vd) = image_point(cams, &cd_p, &mut desired.noise)?;
+                    let (x, y, u, v) = current.point(cams, t, base + k, &c_p)?;
+                    let (xd, yd, ud, vd) = desired.point(cams, t, base + k, &cd_p)?;
                     if cams.xi != 0.0 {
                         let (rho, rho_d) = (c_p.coords.norm(), cd_p.coords.norm());
                         let s = OmniPointFeature::from_pixel(u, v, &unified, depth_for(depth, rho, rho_d))?;
@@ -248,8 +294,8 @@ impl CompiledFeature {
                     reason: "point index out of range".into(),
                 })?;
                 let (c_p, cd_p) = (c_m_o.transform_point(p), cd_m_oi.transform_point(p));
-                let (x, y, _, _) = image_point(cams, &c_p, &mut current.noise)?;
-                let (xd, yd, _, _) = image_point(cams, &cd_p, &mut desired.noise)?;
+                let (x, y, _, _) = current.point(cams, t, *point, &c_p)?;
+                let (xd, yd, _, _) = desired.point(cams, t, *point, &cd_p)?;
                 // log(Z/Z*) needs the ratio (true, or from the estimated
                 // pose), so `depth` does not apply.
                 let z = c_m_o3.transform_point(p).z;
@@ -307,9 +353,9 @@ impl CompiledFeature {
                     what: "moments feature",
                     reason: "not prepared".into(),
                 })?;
-                Self::fill_moments(b, cams, &c_m_o, &mut current.noise)?;
+                Self::fill_moments(b, cams, &c_m_o, &mut current.noise, current.image.map(|m| (m, t)))?;
                 let s = SixMomentFeatures::from_moments(&b.moments, &b.polygon.plane, &b.normalization, b.choice)?;
-                Self::fill_moments(b, cams, &cd_m_oi, &mut desired.noise)?;
+                Self::fill_moments(b, cams, &cd_m_oi, &mut desired.noise, desired.image.map(|m| (m, t)))?;
                 let sd = SixMomentFeatures::from_moments(&b.moments, &b.polygon.plane, &b.normalization, b.choice)?;
                 task.push(&s, &sd, sel)?;
             }

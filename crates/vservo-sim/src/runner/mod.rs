@@ -28,6 +28,7 @@
 //!    joint limit reached; after `max_iterations` rows, iteration limit.
 
 mod builder;
+mod camera_loop;
 mod measure;
 pub(crate) mod pose_source;
 mod record;
@@ -35,6 +36,7 @@ mod secondary;
 mod world;
 
 pub use builder::{FeatureSource, SimulationBuilder};
+pub use camera_loop::{CameraLoop, ImageMeasurements, Lost};
 pub use record::{ImagePointRecord, Recording, Row, RowView};
 pub use world::{Cameras, Geometry};
 
@@ -71,11 +73,15 @@ pub enum Outcome {
     /// `[pose] source = "estimated"`: the pose of a target could not be
     /// estimated from its image points (degenerate view, no solution).
     PoseLost,
+    /// Camera in the loop: the tracker lost a dot (it left its search
+    /// window, touched the image border, merged with another, changed area)
+    /// or the tracked region touched the image border.
+    TrackLost,
 }
 
 impl Outcome {
     /// Every outcome, in a fixed order (for tables).
-    pub const ALL: [Outcome; 7] = [
+    pub const ALL: [Outcome; 8] = [
         Outcome::Converged,
         Outcome::LocalMinimum,
         Outcome::FeatureLeftImage,
@@ -83,6 +89,7 @@ impl Outcome {
         Outcome::JointLimit,
         Outcome::IterationLimit,
         Outcome::PoseLost,
+        Outcome::TrackLost,
     ];
 
     /// Its name in reports and CSV files.
@@ -95,6 +102,7 @@ impl Outcome {
             Outcome::JointLimit => "joint-limit",
             Outcome::IterationLimit => "iteration-limit",
             Outcome::PoseLost => "pose-lost",
+            Outcome::TrackLost => "track-lost",
         }
     }
 }
@@ -113,6 +121,28 @@ pub struct RunOptions {
     /// Also compute, each iteration, the smallest eigenvalue of `L̂⁺L`
     /// (stability analysis; costs an eigen-decomposition per iteration).
     pub analysis: bool,
+    /// Camera in the loop: keep the rendered frame of every `N`-th
+    /// iteration (and always the last one) in [`RunResult::frames`]; 0
+    /// keeps none. At most [`MAX_FRAMES`] frames may be asked for.
+    pub frames_every: usize,
+}
+
+/// The largest number of frames a run keeps (`max_iterations /
+/// frames_every`), about 300 MB of 640x480 frames.
+pub const MAX_FRAMES: usize = 1000;
+
+/// A rendered frame kept by a camera-in-the-loop run.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    /// The iteration it was rendered at.
+    pub iteration: usize,
+    /// The image (true camera, with the `[image]` noise, blur and
+    /// illumination).
+    pub image: vservo_image::GrayImage,
+    /// What the tracker measured on it (pixels): the dots' centres, or the
+    /// region's centre of gravity; the last good measurement when the
+    /// track was lost on this frame.
+    pub marks: Vec<[f64; 2]>,
 }
 
 /// The result of a run.
@@ -130,6 +160,9 @@ pub struct RunResult {
     pub message: String,
     /// Every row, when [`RunOptions::record`] was set.
     pub recording: Option<Recording>,
+    /// The frames [`RunOptions::frames_every`] asked for (camera in the
+    /// loop), in order; the last is the last frame rendered.
+    pub frames: Vec<Frame>,
 }
 
 /// A scenario made runnable: robot, targets, features, task and control
@@ -157,6 +190,7 @@ pub struct Simulation {
     de_dt: Vec<f64>,
     pose_source: Option<pose_source::PoseSource>,
     estimated_c_m_o: Vec<Pose>,
+    camera: Option<CameraLoop>,
 }
 
 impl Simulation {
@@ -189,6 +223,12 @@ impl Simulation {
     /// The cameras (true and estimated) and the image size.
     pub fn cameras(&self) -> &Cameras {
         &self.cams
+    }
+
+    /// The camera in the loop (`[image] render = true`), with its last
+    /// frame and the taught (desired) measurements.
+    pub fn camera_loop(&self) -> Option<&CameraLoop> {
+        self.camera.as_ref()
     }
 
     /// Number of tracked image points (columns of `image_points.csv`).
@@ -229,12 +269,20 @@ impl Simulation {
             MeasureInto::FeedForward => (&mut self.task_ff, &self.scratch_c_m_o, &self.scratch_c_m_o),
         };
         task.clear();
+        // The feed-forward term is a model of the target motion: exact.
+        let image = self.camera.as_ref().filter(|_| which == MeasureInto::Task);
         let mut current = View {
             c_m_o: poses,
             pose,
             noise: (sigma > 0.0 && which == MeasureInto::Task).then_some((sigma, &mut self.rng)),
+            image: image.map(|c| &c.current),
         };
-        let mut desired = View { c_m_o: &self.desired_c_m_o, pose: &self.desired_c_m_o, noise: None };
+        let mut desired = View {
+            c_m_o: &self.desired_c_m_o,
+            pose: &self.desired_c_m_o,
+            noise: None,
+            image: image.map(|c| &c.desired),
+        };
         for f in &mut self.features {
             f.push(task, &self.geometry, &self.cams, &mut current, &mut desired)?;
         }
@@ -271,7 +319,37 @@ impl Simulation {
     }
 
     /// Runs the loop to its outcome.
+    ///
+    /// Error [`SimError::InvalidParameter`] when frames are asked for
+    /// without the camera in the loop or beyond [`MAX_FRAMES`].
     pub fn run(&mut self, options: RunOptions) -> Result<RunResult, SimError> {
+        let mut frames = Vec::new();
+        if options.frames_every > 0 {
+            if self.camera.is_none() {
+                return Err(SimError::InvalidParameter {
+                    what: "frames",
+                    reason: "frames are rendered with the camera in the loop only ([image] render = true)",
+                });
+            }
+            if self.scenario.max_iterations.checked_div(options.frames_every).is_some_and(|n| n > MAX_FRAMES) {
+                return Err(SimError::InvalidParameter {
+                    what: "frames",
+                    reason: "more than MAX_FRAMES (1000) frames: keep every N-th frame with a larger N",
+                });
+            }
+        }
+        let mut result = self.run_loop(options, &mut frames)?;
+        if options.frames_every > 0
+            && let Some(cl) = &self.camera
+            && frames.last().is_none_or(|f| f.iteration != cl.iteration())
+        {
+            frames.push(Frame { iteration: cl.iteration(), image: cl.frame().clone(), marks: cl.marks() });
+        }
+        result.frames = frames;
+        Ok(result)
+    }
+
+    fn run_loop(&mut self, options: RunOptions, frames: &mut Vec<Frame>) -> Result<RunResult, SimError> {
         let dt = self.scenario.dt;
         let free = self.robot.mounting() == Mounting::FreeCamera;
         let (joints, inputs) = if free { (0, 0) } else { (self.robot.joint_positions().len(), self.robot.dof()) };
@@ -288,9 +366,16 @@ impl Simulation {
             self.target_poses(t, &mut poses)?;
             self.c_m_o = poses;
             final_c_m_o = self.c_m_o[0];
-            let finish = |outcome: Outcome, message: String, recording: Option<Recording>, e: f64, c_m_o: Pose| {
-                RunResult { outcome, iterations: k, final_error: e, final_c_m_o: c_m_o, message, recording }
-            };
+            let finish =
+                |outcome: Outcome, message: String, recording: Option<Recording>, e: f64, c_m_o: Pose| RunResult {
+                    outcome,
+                    iterations: k,
+                    final_error: e,
+                    final_c_m_o: c_m_o,
+                    message,
+                    recording,
+                    frames: Vec::new(),
+                };
             // 1. Tracked points in the image.
             let mut left = None;
             for (j, (i, p)) in self.tracked.iter().enumerate() {
@@ -307,7 +392,35 @@ impl Simulation {
                     }
                 }
             }
-            if let Some(message) = left {
+            // With the camera in the loop the tracker tells whether the
+            // features are still seen.
+            if let Some(cl) = &mut self.camera {
+                let lost = cl.measure(k, &self.c_m_o, &self.cams)?;
+                let kept = options.frames_every > 0 && k % options.frames_every == 0;
+                if kept {
+                    frames.push(Frame { iteration: k, image: cl.frame().clone(), marks: cl.marks() });
+                }
+                if let Err(lost) = lost {
+                    return Ok(finish(
+                        Outcome::TrackLost,
+                        format!("{} at iteration {k}", lost.reason),
+                        recording,
+                        last_error,
+                        final_c_m_o,
+                    ));
+                }
+                let mut previous = usize::MAX;
+                let mut index = 0;
+                for (j, (i, _)) in self.tracked.iter().enumerate() {
+                    if *i != previous {
+                        (previous, index) = (*i, 0);
+                    }
+                    if let Some(&(u, v)) = cl.dots_of(*i).get(index) {
+                        pixels[j] = Some([u, v]);
+                    }
+                    index += 1;
+                }
+            } else if let Some(message) = left {
                 return Ok(finish(
                     Outcome::FeatureLeftImage,
                     format!("{message} at iteration {k}"),
@@ -439,6 +552,7 @@ impl Simulation {
                     final_c_m_o: c_m_o,
                     message,
                     recording,
+                    frames: Vec::new(),
                 });
             }
         }
@@ -453,6 +567,7 @@ impl Simulation {
             final_c_m_o: c_m_o,
             message: format!("{} iterations, ‖e‖ = {last_error:.3e}", self.scenario.max_iterations),
             recording,
+            frames: Vec::new(),
         })
     }
 

@@ -24,6 +24,7 @@ pub const DEFAULT: &str = "ibvs-4-points";
 /// Every built-in scenario, the default first.
 pub const ALL: &[Builtin] = &[
     builtin!("ibvs-4-points", "4-point IBVS, L = current, from a general pose (the README example)"),
+    builtin!("ibvs-4-points-images", "The README example with the camera in the loop: rendered frames, 4 tracked dots"),
     builtin!("ibvs-4-points-desired", "The README example with L = L* (constant, desired)"),
     builtin!("ibvs-4-points-mean", "The README example with L = ½(L + L*)"),
     builtin!(
@@ -58,6 +59,7 @@ pub const ALL: &[Builtin] = &[
     builtin!("sphere", "IBVS with the sphere feature (xg, yg, a) (3 dof)"),
     builtin!("segments", "IBVS with the (xc, yc, l, α) of 4 segments"),
     builtin!("moments", "IBVS with six image-moment features of a planar rectangle"),
+    builtin!("moments-images", "The six-moment servo on rendered frames (grey-level region moments)"),
     builtin!("moments-vs-points", "The same rectangle with 4 image points: L far worse conditioned than with moments"),
     builtin!(
         "moments-c-invariants",

@@ -6,11 +6,13 @@ use serde::{Deserialize, Serialize};
 
 mod control;
 mod feature;
+mod image;
 mod pose;
 mod target;
 
 pub use control::*;
 pub use feature::*;
+pub use image::*;
 pub use pose::*;
 pub use target::*;
 
@@ -57,6 +59,14 @@ pub struct Scenario {
     /// the true pose).
     #[serde(default, skip_serializing_if = "PoseSourceSpec::is_true")]
     pub pose: PoseSourceSpec,
+    /// Camera in the loop: render every frame (`[image]`, default: exact
+    /// projection, no image).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub image: Option<ImageSpec>,
+    /// The tracker that measures the features on the rendered frames
+    /// (`[tracker]`, with `[image]`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tracker: Option<TrackerSpec>,
     /// Secondary tasks projected in the null space of the visual task
     /// (`[[secondary]]`).
     #[serde(default, rename = "secondary", skip_serializing_if = "Vec::is_empty")]

@@ -3,6 +3,7 @@
 //! names its key path; `locate` turns it into a line.
 
 mod feature;
+mod image;
 mod pose;
 mod robot;
 mod target;
@@ -12,6 +13,7 @@ pub use pose::{plane_normal, uses_pose};
 
 use super::{Issue, spec::*};
 use feature::{check_feature, check_moments};
+use image::check_image;
 use pose::check_pose;
 use robot::{check_control, check_robot};
 use target::{check_in_front, check_target};
@@ -218,6 +220,7 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
         }
     }
     check_pose(s)?;
+    check_image(s)?;
     if let Some(w) = &s.sweep {
         non_negative("sweep.translation", w.translation)?;
         non_negative("sweep.rotation_deg", w.rotation_deg)?;
