@@ -16,9 +16,8 @@
 //! convention of ViSP and OpenCV (a centre of gravity of a single pixel
 //! `(j, i)` is `(j, i)`), and the one `PinholeCamera::meter_to_pixel`
 //! results are read in: the principal point `(u0, v0)` is a position in
-//! these coordinates. (Note: `vservo_core::camera::ImageSize::pixel_at`
-//! floors coordinates, i.e. uses the corner convention; this crate does not
-//! call it.)
+//! these coordinates, and the one of `vservo_core::camera::ImageSize`
+//! (`contains`, `pixel_at`).
 //!
 //! Buffers are row-major: pixel `(j, i)` is at index `i · width + j`.
 //!

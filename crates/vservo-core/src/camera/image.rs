@@ -6,11 +6,14 @@
 /// The size of an image in pixels, and the domain of its continuous pixel
 /// coordinates.
 ///
-/// Convention (seed 001, "Sampling: from meters to pixels"; ViSP's
-/// `vpImagePoint`): `u` is the column coordinate (to the right), `v` the
-/// row coordinate (down), in pixels, origin at the top-left corner. The
-/// image covers `[0, width) × [0, height)`; the pixel of column `i`, row `j`
-/// is the one whose `(u.floor(), v.floor()) = (i, j)`.
+/// Convention (seed 001, "Sampling: from meters to pixels"; the one of
+/// ViSP and OpenCV, and of every crate of vservo): `u` is the column
+/// coordinate (to the right), `v` the row coordinate (down), in pixels. The
+/// pixel of column `j`, row `i` is the unit square **centred** on
+/// `(u, v) = (j, i)`; the image covers `[−½, width − ½) × [−½, height − ½)`
+/// and the pixel containing `(u, v)` is `(⌊u + ½⌋, ⌊v + ½⌋)`. The
+/// principal point `(u0, v0)` and every projected point are read in these
+/// coordinates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct ImageSize {
     /// Number of columns (pixels along `u`).
@@ -41,29 +44,31 @@ impl ImageSize {
     }
 
     /// `true` when the pixel coordinates `(u, v)` lie inside the image:
-    /// `0 ≤ u < width` and `0 ≤ v < height`. `false` for NaN or infinite
-    /// coordinates.
+    /// `−½ ≤ u < width − ½` and `−½ ≤ v < height − ½`. `false` for NaN or
+    /// infinite coordinates.
     pub fn contains(&self, u: f64, v: f64) -> bool {
         self.contains_with_margin(u, v, 0.0)
     }
 
     /// `true` when `(u, v)` lies inside the image shrunk by `margin` pixels
-    /// on every side: `margin ≤ u < width − margin` and
-    /// `margin ≤ v < height − margin`, e.g. to keep a tracking window or an
+    /// on every side: `margin − ½ ≤ u < width − ½ − margin` and the same
+    /// for `v`, e.g. to keep a tracking window or an
     /// interpolation stencil inside the image. A negative margin enlarges
     /// the domain. `false` for NaN coordinates or a NaN margin.
     pub fn contains_with_margin(&self, u: f64, v: f64, margin: f64) -> bool {
-        let (w, h) = (f64::from(self.width), f64::from(self.height));
-        u >= margin && u < w - margin && v >= margin && v < h - margin
+        let (w, h) = (f64::from(self.width) - 0.5, f64::from(self.height) - 0.5);
+        let lo = margin - 0.5;
+        u >= lo && u < w - margin && v >= lo && v < h - margin
     }
 
     /// The pixel `(column, row)` containing `(u, v)`, i.e.
-    /// `(u.floor(), v.floor())` as integers, or `None` outside the image
-    /// (see [`contains`](Self::contains)).
+    /// `(⌊u + ½⌋, ⌊v + ½⌋)` as integers (the pixel whose centre is
+    /// nearest), or `None` outside the image (see
+    /// [`contains`](Self::contains)).
     pub fn pixel_at(&self, u: f64, v: f64) -> Option<(u32, u32)> {
         if self.contains(u, v) {
-            // In range by `contains`: 0 ≤ floor(u) < width ≤ u32::MAX.
-            Some((u.floor() as u32, v.floor() as u32))
+            // In range by `contains`: 0 ≤ ⌊u + ½⌋ < width ≤ u32::MAX.
+            Some(((u + 0.5).floor() as u32, (v + 0.5).floor() as u32))
         } else {
             None
         }
@@ -78,24 +83,25 @@ impl ImageSize {
         usize::try_from(index).ok()
     }
 
-    /// The centre of the image domain, `(width/2, height/2)` in pixels: a
-    /// default guess of the principal point `(u0, v0)` before calibration
-    /// (the convention of ViSP's default camera parameters).
+    /// The centre of the image domain, `((width − 1)/2, (height − 1)/2)`
+    /// in pixels (pixel centres at integers): the principal point of an
+    /// ideal, centred lens.
     pub fn center(&self) -> (f64, f64) {
-        (f64::from(self.width) / 2.0, f64::from(self.height) / 2.0)
+        ((f64::from(self.width) - 1.0) / 2.0, (f64::from(self.height) - 1.0) / 2.0)
     }
 
     /// The four corners of the image domain in pixels, clockwise from the
-    /// top-left one: `(0, 0)`, `(width, 0)`, `(width, height)`,
-    /// `(0, height)`. The last three lie on the excluded boundary of
+    /// top-left one: `(−½, −½)`, `(width − ½, −½)`, `(width − ½, height − ½)`,
+    /// `(−½, height − ½)`. The last three lie on the excluded boundary of
     /// [`contains`](Self::contains); see
-    /// [`corner_pixels`](Self::corner_pixels) for the last pixels inside.
+    /// [`corner_pixels`](Self::corner_pixels) for the centres of the corner
+    /// pixels.
     pub fn corners(&self) -> [(f64, f64); 4] {
-        let (w, h) = (f64::from(self.width), f64::from(self.height));
-        [(0.0, 0.0), (w, 0.0), (w, h), (0.0, h)]
+        let (w, h) = (f64::from(self.width) - 0.5, f64::from(self.height) - 0.5);
+        [(-0.5, -0.5), (w, -0.5), (w, h), (-0.5, h)]
     }
 
-    /// The coordinates of the four corner pixels, clockwise from the
+    /// The centres of the four corner pixels, clockwise from the
     /// top-left one: `(0, 0)`, `(width − 1, 0)`, `(width − 1, height − 1)`,
     /// `(0, height − 1)` (pixels), all inside the image; `None` for an empty
     /// image. These are the most distorted samples of a lens, e.g. for
@@ -127,10 +133,11 @@ mod tests {
     #[test]
     fn contains_bounds() {
         assert!(VGA.contains(0.0, 0.0));
-        assert!(VGA.contains(639.999, 479.999));
-        assert!(!VGA.contains(640.0, 10.0));
-        assert!(!VGA.contains(10.0, 480.0));
-        assert!(!VGA.contains(-1e-12, 10.0));
+        assert!(VGA.contains(-0.5, -0.5));
+        assert!(VGA.contains(639.499, 479.499));
+        assert!(!VGA.contains(639.5, 10.0));
+        assert!(!VGA.contains(10.0, 479.5));
+        assert!(!VGA.contains(-0.5 - 1e-12, 10.0));
         assert!(!VGA.contains(f64::NAN, 10.0));
         assert!(!VGA.contains(10.0, f64::NAN));
         assert!(!VGA.contains(f64::INFINITY, 10.0));
@@ -140,10 +147,10 @@ mod tests {
 
     #[test]
     fn margins() {
-        assert!(VGA.contains_with_margin(5.0, 5.0, 5.0));
-        assert!(!VGA.contains_with_margin(4.9, 5.0, 5.0));
-        assert!(!VGA.contains_with_margin(635.0, 5.0, 5.0));
-        assert!(VGA.contains_with_margin(634.9, 474.9, 5.0));
+        assert!(VGA.contains_with_margin(4.5, 4.5, 5.0));
+        assert!(!VGA.contains_with_margin(4.4, 5.0, 5.0));
+        assert!(!VGA.contains_with_margin(634.5, 5.0, 5.0));
+        assert!(VGA.contains_with_margin(634.4, 474.4, 5.0));
         assert!(VGA.contains_with_margin(-2.0, 481.0, -3.0));
         assert!(!VGA.contains_with_margin(10.0, 10.0, f64::NAN));
         assert!(!VGA.contains_with_margin(10.0, 10.0, 400.0));
@@ -151,9 +158,9 @@ mod tests {
 
     #[test]
     fn geometry_helpers() {
-        assert_eq!(VGA.center(), (320.0, 240.0));
-        assert_eq!(ImageSize::new(5, 3).center(), (2.5, 1.5));
-        assert_eq!(VGA.corners(), [(0.0, 0.0), (640.0, 0.0), (640.0, 480.0), (0.0, 480.0)]);
+        assert_eq!(VGA.center(), (319.5, 239.5));
+        assert_eq!(ImageSize::new(5, 3).center(), (2.0, 1.0));
+        assert_eq!(VGA.corners(), [(-0.5, -0.5), (639.5, -0.5), (639.5, 479.5), (-0.5, 479.5)]);
         assert_eq!(VGA.corner_pixels(), Some([(0.0, 0.0), (639.0, 0.0), (639.0, 479.0), (0.0, 479.0)]));
         assert_eq!(ImageSize::new(0, 3).corner_pixels(), None);
         assert_eq!(VGA.pixel_count(), 307_200);
@@ -163,9 +170,12 @@ mod tests {
         assert!(ImageSize::default().is_empty());
         assert!(!VGA.is_empty());
         assert_eq!(ImageSize::from((640, 480)), VGA);
-        assert_eq!(VGA.pixel_at(3.7, 2.2), Some((3, 2)));
-        assert_eq!(VGA.linear_index(3.7, 2.2), Some(2 * 640 + 3));
-        assert_eq!(VGA.linear_index(640.0, 2.2), None);
+        // pixel centres at integers: (3.7, 2.2) is nearest to pixel (4, 2)
+        assert_eq!(VGA.pixel_at(3.7, 2.2), Some((4, 2)));
+        assert_eq!(VGA.pixel_at(3.49, 2.5), Some((3, 3)));
+        assert_eq!(VGA.pixel_at(-0.5, -0.5), Some((0, 0)));
+        assert_eq!(VGA.linear_index(3.7, 2.2), Some(2 * 640 + 4));
+        assert_eq!(VGA.linear_index(639.5, 2.2), None);
         for (u, v) in VGA.corner_pixels().unwrap() {
             assert!(VGA.contains(u, v));
         }
