@@ -51,7 +51,15 @@ fn run_and_sweep_reports_open_in_headless_chromium() {
     check_page(&exe, &html, n, &shot, (1200, 2000));
     keep(&shot, "sweep_report.png");
 
-    for (from, to) in [("run", "cli_run_report"), ("sweep", "cli_sweep_report")] {
+    // The camera-in-the-loop report: its frames and the APNG decode too.
+    vservo(&dir, &["run", "ibvs-4-points-images", "--out", "camera"]).ok();
+    let html = dir.join("camera/report.html");
+    let n = images_in(&html);
+    assert!(n >= 9, "the camera run report has {n} images (plots and 3 camera images)");
+    let shot = artifacts_dir().join("cli_camera_report.png");
+    check_page(&exe, &html, n, &shot, (1200, 3000));
+
+    for (from, to) in [("run", "cli_run_report"), ("sweep", "cli_sweep_report"), ("camera", "cli_camera_report")] {
         let kept = artifacts_dir().join(to);
         let _ = std::fs::remove_dir_all(&kept);
         std::fs::rename(dir.join(from), &kept).unwrap();
