@@ -458,6 +458,23 @@ impl RgbImage {
         }
     }
 
+    /// Draws the segment from `(u1, v1)` to `(u2, v2)` (continuous pixel
+    /// coordinates), one pixel wide, clipped to the image: samples every
+    /// `1/⌈L⌉` of its length `L` (pixels) and sets the nearest pixel. A
+    /// non-finite end draws nothing.
+    pub fn draw_line(&mut self, u1: f64, v1: f64, u2: f64, v2: f64, color: Rgb) {
+        if !(u1.is_finite() && v1.is_finite() && u2.is_finite() && v2.is_finite()) {
+            return;
+        }
+        let len = (u2 - u1).hypot(v2 - v1);
+        // bounded so that a far-off end cannot make the loop unbounded
+        let n = (len.ceil() as usize).clamp(1, 1 << 16);
+        for k in 0..=n {
+            let s = k as f64 / n as f64;
+            self.set_f(u1 + s * (u2 - u1), v1 + s * (v2 - v1), color);
+        }
+    }
+
     /// Draws the outline of the ellipse of centre `(u, v)`, semi-axes `a`,
     /// `b` (pixels) and orientation `theta` (angle of the `a` axis from the
     /// `u` axis, rad), clipped to the image.
@@ -544,6 +561,25 @@ mod tests {
         assert_eq!(grey.get(0, 0), img.get(0, 0));
         assert_ne!(grey.get(5, 8), img.get(5, 8));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn draw_line_sets_the_pixels_between_its_ends_only() {
+        let mut rgb = RgbImage::new(10, 8).unwrap();
+        let red = [255, 0, 0];
+        rgb.draw_line(1.0, 2.0, 7.0, 2.0, red);
+        for j in 0..10 {
+            assert_eq!(rgb.get(j, 2) == Some(red), (1..=7).contains(&j), "column {j}");
+        }
+        // a diagonal ending outside the image is clipped, its ends included
+        rgb.draw_line(0.0, 0.0, 20.0, 20.0, red);
+        assert_eq!(rgb.get(0, 0), Some(red));
+        assert_eq!(rgb.get(7, 7), Some(red));
+        assert_eq!(rgb.get(7, 6), Some([0, 0, 0]));
+        // non-finite ends draw nothing
+        let before = rgb.clone();
+        rgb.draw_line(f64::NAN, 0.0, 3.0, 3.0, red);
+        assert_eq!(rgb, before);
     }
 
     #[test]

@@ -16,6 +16,10 @@
 //!    `σ̂² = RSS/(2N − p)`, and `kdu` fitted by [`PinholeCamera::fit_kdu`]
 //!    so that the result drops into a scenario `[camera]` table.
 //!
+//! Instead of `kud`, [`DistortionModel::Brown`] estimates the
+//! radial–tangential model `(k1, k2, p1, p2)` of [`BrownDistortion`]
+//! (the steps are the same, `k1` starting from the linear `kud`).
+//!
 //! Accuracy figures (named tests) are in `docs/calibration.md`.
 
 mod refine;
@@ -38,12 +42,80 @@ pub struct PlanarView {
     pub pixels: Vec<Point2<f64>>,
 }
 
+/// The lens distortion estimated by [`calibrate_camera`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DistortionModel {
+    /// None: only `(px, py, u0, v0)`; `kud = kdu = 0`.
+    None,
+    /// The seed's one-coefficient radial model of [`PinholeCamera`]:
+    /// `kud` estimated, `kdu` fitted to it (the default).
+    #[default]
+    Kud,
+    /// Brown–Conrady radial–tangential `(k1, k2, p1, p2)`
+    /// ([`BrownDistortion`]); the result's `camera` then has
+    /// `kud = kdu = 0` and the coefficients are in
+    /// [`Calibration::brown`].
+    Brown,
+}
+
+impl DistortionModel {
+    /// Number of estimated intrinsic parameters: 4, 5 or 8.
+    fn parameters(self) -> usize {
+        match self {
+            DistortionModel::None => 4,
+            DistortionModel::Kud => 5,
+            DistortionModel::Brown => 8,
+        }
+    }
+}
+
+/// Brown–Conrady radial–tangential distortion (D. C. Brown, "Decentering
+/// distortion of lenses", Photogrammetric Engineering 32(3), 1966; the
+/// form of OpenCV's `k1, k2, p1, p2`). It maps **undistorted** normalised
+/// coordinates `(x, y) = (X/Z, Y/Z)` to **distorted** ones, then pixels:
+///
+/// ```text
+/// r² = x² + y²,   d = 1 + k1·r² + k2·r⁴
+/// x_d = x·d + 2·p1·x·y + p2·(r² + 2x²)
+/// y_d = y·d + p1·(r² + 2y²) + 2·p2·x·y
+/// u = u0 + px·x_d,   v = v0 + py·y_d
+/// ```
+///
+/// With `k2 = p1 = p2 = 0` and `k1 = kud` it is the seed's model of
+/// [`PinholeCamera::meter_to_pixel`]. `vservo-core`'s camera (and so a
+/// scenario's `[camera]`) has no tangential or `r⁴` term: this model lives
+/// only in the calibration, whose result reprojects with it
+/// ([`Calibration::reproject`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BrownDistortion {
+    /// `r²` radial coefficient.
+    pub k1: f64,
+    /// `r⁴` radial coefficient.
+    pub k2: f64,
+    /// First tangential (decentering) coefficient.
+    pub p1: f64,
+    /// Second tangential (decentering) coefficient.
+    pub p2: f64,
+}
+
+impl BrownDistortion {
+    /// The distorted normalised coordinates `(x_d, y_d)` of the undistorted
+    /// `(x, y)` (formula of the type's documentation).
+    pub fn distort(&self, x: f64, y: f64) -> (f64, f64) {
+        let r2 = x * x + y * y;
+        let d = 1.0 + self.k1 * r2 + self.k2 * r2 * r2;
+        (
+            x * d + 2.0 * self.p1 * x * y + self.p2 * (r2 + 2.0 * x * x),
+            y * d + self.p1 * (r2 + 2.0 * y * y) + 2.0 * self.p2 * x * y,
+        )
+    }
+}
+
 /// Options of [`calibrate_camera`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CalibrationOptions {
-    /// Estimate the radial distortion `kud` (default `true`); with `false`,
-    /// `kud = kdu = 0` and only `(px, py, u0, v0)` are estimated.
-    pub distortion: bool,
+    /// The distortion model estimated (default [`DistortionModel::Kud`]).
+    pub distortion: DistortionModel,
     /// Maximum Levenberg–Marquardt iterations (default 100).
     pub max_iterations: usize,
     /// A view is an outlier when its RMS exceeds `outlier_ratio` times the
@@ -56,7 +128,7 @@ pub struct CalibrationOptions {
 
 impl Default for CalibrationOptions {
     fn default() -> Self {
-        Self { distortion: true, max_iterations: 100, outlier_ratio: 3.0, outlier_floor: 0.05 }
+        Self { distortion: DistortionModel::Kud, max_iterations: 100, outlier_ratio: 3.0, outlier_floor: 0.05 }
     }
 }
 
@@ -73,16 +145,24 @@ pub struct IntrinsicStd {
     pub u0: f64,
     /// σ of `v0`, pixels.
     pub v0: f64,
-    /// σ of `kud`, inverse squared normalised radius.
+    /// σ of `kud`, inverse squared normalised radius (0 unless the model is
+    /// [`DistortionModel::Kud`]).
     pub kud: f64,
+    /// σ of `(k1, k2, p1, p2)` with [`DistortionModel::Brown`], `None`
+    /// otherwise.
+    pub brown: Option<BrownDistortion>,
 }
 
 /// Result of [`calibrate_camera`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Calibration {
     /// The calibrated camera: `(px, py, u0, v0, kud)` from the adjustment and
-    /// `kdu = fit_kdu(width, height)`.
+    /// `kdu = fit_kdu(width, height)` (`kud = kdu = 0` with the Brown model).
     pub camera: PinholeCamera,
+    /// The distortion model that was estimated.
+    pub model: DistortionModel,
+    /// `(k1, k2, p1, p2)` with [`DistortionModel::Brown`], `None` otherwise.
+    pub brown: Option<BrownDistortion>,
     /// Standard deviations `sqrt(diag σ̂²(JᵀJ)⁻¹)` of the intrinsics, with
     /// `σ̂² = RSS/(2N − p)` (N points in all, p parameters).
     pub std_dev: IntrinsicStd,
@@ -98,6 +178,18 @@ pub struct Calibration {
     pub outliers: Vec<usize>,
     /// Levenberg–Marquardt iterations performed.
     pub iterations: usize,
+    /// `(px, py, u0, v0, k1, k2, p1, p2)` as adjusted (`k1 = kud`).
+    intr: [f64; 8],
+}
+
+impl Calibration {
+    /// The pixel `(u, v)` of the grid point `object` (`(X, Y)`, metres, on
+    /// `Z = 0`) in view `view`, through the estimated model and that view's
+    /// pose (the reprojection whose residuals give [`view_rms`](Self::view_rms)).
+    /// `None` for a view index out of range or a point behind the camera.
+    pub fn reproject(&self, view: usize, object: &Point2<f64>) -> Option<Point2<f64>> {
+        refine::reproject(&self.intr, self.poses.get(view)?, object)
+    }
 }
 
 /// Calibrates a camera from ≥ 3 views of a planar grid (see the module
@@ -134,20 +226,35 @@ pub fn calibrate_camera(
     let cam0 = zhang::zhang_intrinsics(views, &hs)?;
     let k = cam0.k_matrix();
     let poses = hs.iter().map(|h| zhang::view_extrinsics(&k, h)).collect::<Result<Vec<_>>>()?;
-    let kud0 = if opts.distortion { zhang::linear_distortion(&cam0, views, &poses) } else { 0.0 };
-    let start = refine::Bundle { intr: [cam0.px, cam0.py, cam0.u0, cam0.v0, kud0], poses };
-    let adj = refine::adjust(start, views, opts.distortion, opts.max_iterations)?;
+    let model = opts.distortion;
+    let kud0 = if model == DistortionModel::None { 0.0 } else { zhang::linear_distortion(&cam0, views, &poses) };
+    let start = refine::Bundle { intr: [cam0.px, cam0.py, cam0.u0, cam0.v0, kud0, 0.0, 0.0, 0.0], poses };
+    let k_intr = model.parameters();
+    let adj = refine::adjust(start, views, k_intr, opts.max_iterations)?;
 
     let n_points: usize = views.iter().map(|v| v.object.len()).sum();
-    let k_intr = if opts.distortion { 5 } else { 4 };
     let p = k_intr + 6 * views.len();
     let dof = (2 * n_points).saturating_sub(p).max(1);
     let sigma2 = adj.rss / dof as f64;
     let sd = |q: usize| if q < k_intr { (sigma2 * adj.jtj_inv[(q, q)]).max(0.0).sqrt() } else { 0.0 };
-    let std_dev = IntrinsicStd { px: sd(0), py: sd(1), u0: sd(2), v0: sd(3), kud: sd(4) };
+    let a = &adj.bundle.intr;
+    let (brown, brown_std, kud_std) = match model {
+        DistortionModel::Brown => (
+            Some(BrownDistortion { k1: a[4], k2: a[5], p1: a[6], p2: a[7] }),
+            Some(BrownDistortion { k1: sd(4), k2: sd(5), p1: sd(6), p2: sd(7) }),
+            0.0,
+        ),
+        _ => (None, None, sd(4)),
+    };
+    let std_dev = IntrinsicStd { px: sd(0), py: sd(1), u0: sd(2), v0: sd(3), kud: kud_std, brown: brown_std };
 
-    let cam = refine::camera_of(&adj.bundle.intr)?;
-    let camera = cam.with_distortion(cam.kud, cam.fit_kdu(width, height))?;
+    let camera = match model {
+        DistortionModel::Brown => PinholeCamera::new(a[0], a[1], a[2], a[3])?,
+        _ => {
+            let cam = refine::camera_of(a)?;
+            cam.with_distortion(cam.kud, cam.fit_kdu(width, height))?
+        }
+    };
     let view_rms = refine::view_rms(&adj.bundle, views);
     let rms = (adj.rss / n_points.max(1) as f64).sqrt();
     let mut sorted = view_rms.clone();
@@ -161,6 +268,9 @@ pub fn calibrate_camera(
         .collect();
     Ok(Calibration {
         camera,
+        model,
+        brown,
+        intr: adj.bundle.intr,
         std_dev,
         sigma2,
         poses: adj.bundle.poses,

@@ -1,8 +1,13 @@
 //! Levenberg–Marquardt bundle adjustment of a planar-grid calibration
 //! (Zhang 2000, §3.2 and §3.3, "complete maximum likelihood estimation";
-//! damping of Marquardt 1963): the intrinsics `(px, py, u0, v0[, kud])` and
-//! the pose of every view minimise the pixel reprojection error of the
-//! camera model of [`vservo_core::camera::PinholeCamera::meter_to_pixel`].
+//! damping of Marquardt 1963): the intrinsics `(px, py, u0, v0)`, the
+//! distortion and the pose of every view minimise the pixel reprojection
+//! error. The projection is Brown–Conrady's radial–tangential model
+//! (`k1, k2, p1, p2`, see [`super::BrownDistortion`]); the seed's `kud`
+//! model of [`vservo_core::camera::PinholeCamera::meter_to_pixel`] is its
+//! special case `k1 = kud`, `k2 = p1 = p2 = 0`, so the first `k` of the 8
+//! parameters `(px, py, u0, v0, k1, k2, p1, p2)` are estimated (4: no
+//! distortion, 5: `kud`, 8: Brown) and the others stay 0.
 //!
 //! Normal equations are built block by block (each point touches the
 //! intrinsics block, its view's 6 × 6 block and their cross block) into a
@@ -19,8 +24,9 @@ use vservo_core::{Pose, ThetaU};
 /// The state of the adjustment.
 #[derive(Debug, Clone)]
 pub(crate) struct Bundle {
-    /// Intrinsics `(px, py, u0, v0, kud)`; `kud` stays 0 when not estimated.
-    pub intr: [f64; 5],
+    /// `(px, py, u0, v0, k1, k2, p1, p2)` (`k1 = kud` for the seed model);
+    /// the parameters not estimated stay 0.
+    pub intr: [f64; 8],
     /// `c_m_o` of every view.
     pub poses: Vec<Pose>,
 }
@@ -36,16 +42,16 @@ pub(crate) struct Adjusted {
     pub iterations: usize,
 }
 
-/// Pixel projection of object point `(X, Y, 0)` and, when asked, its
-/// Jacobians: 2 × 5 w.r.t. the intrinsics and 2 × 6 w.r.t. the pose
+/// Pixel projection of object point `(X, Y, 0)` and its Jacobians: 2 × 8
+/// w.r.t. `(px, py, u0, v0, k1, k2, p1, p2)` and 2 × 6 w.r.t. the pose
 /// perturbation `(δt, δω)` with `R ← exp([δω]×) R`, `t ← t + δt`.
 #[allow(clippy::type_complexity)]
 fn project(
-    intr: &[f64; 5],
+    intr: &[f64; 8],
     pose: &Pose,
     o: &Point3<f64>,
-) -> Option<([f64; 2], SMatrix<f64, 2, 5>, SMatrix<f64, 2, 6>)> {
-    let [px, py, u0, v0, k] = *intr;
+) -> Option<([f64; 2], SMatrix<f64, 2, 8>, SMatrix<f64, 2, 6>)> {
+    let [px, py, u0, v0, k1, k2, p1, p2] = *intr;
     let ro = pose.rotation * o.coords;
     let c = ro + pose.translation;
     if !(c.z > 0.0) {
@@ -54,15 +60,23 @@ fn project(
     let iz = 1.0 / c.z;
     let (x, y) = (c.x * iz, c.y * iz);
     let r2 = x * x + y * y;
-    let d = 1.0 + k * r2;
-    let uv = [u0 + px * x * d, v0 + py * y * d];
-    let ji = SMatrix::<f64, 2, 5>::new(x * d, 0.0, 1.0, 0.0, px * x * r2, 0.0, y * d, 0.0, 1.0, py * y * r2);
+    let d = 1.0 + k1 * r2 + k2 * r2 * r2;
+    let xd = x * d + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+    let yd = y * d + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+    let uv = [u0 + px * xd, v0 + py * yd];
+    #[rustfmt::skip]
+    let ji = SMatrix::<f64, 2, 8>::from_row_slice(&[
+        xd, 0.0, 1.0, 0.0, px * x * r2, px * x * r2 * r2, px * 2.0 * x * y, px * (r2 + 2.0 * x * x),
+        0.0, yd, 0.0, 1.0, py * y * r2, py * y * r2 * r2, py * (r2 + 2.0 * y * y), py * 2.0 * x * y,
+    ]);
     // ∂(u, v)/∂(x, y) of the distorted model
+    let dd = k1 + 2.0 * k2 * r2; // ∂d/∂(r²)
+    let cross = 2.0 * x * y * dd + 2.0 * p1 * x + 2.0 * p2 * y;
     let jd = Matrix2::new(
-        px * (d + 2.0 * k * x * x),
-        px * 2.0 * k * x * y,
-        py * 2.0 * k * x * y,
-        py * (d + 2.0 * k * y * y),
+        px * (d + 2.0 * x * x * dd + 2.0 * p1 * y + 6.0 * p2 * x),
+        px * cross,
+        py * cross,
+        py * (d + 2.0 * y * y * dd + 6.0 * p1 * y + 2.0 * p2 * x),
     );
     let jp = Matrix2x3::new(iz, 0.0, -x * iz, 0.0, iz, -y * iz);
     let jc: Matrix2x3<f64> = jd * jp;
@@ -71,6 +85,12 @@ fn project(
     jpose.fixed_view_mut::<2, 3>(0, 0).copy_from(&jc);
     jpose.fixed_view_mut::<2, 3>(0, 3).copy_from(&jw);
     Some((uv, ji, jpose))
+}
+
+/// Pixel of the grid point `o` (plane `Z = 0`) seen from `pose` through
+/// `intr`; `None` behind the camera.
+pub(crate) fn reproject(intr: &[f64; 8], pose: &Pose, o: &nalgebra::Point2<f64>) -> Option<nalgebra::Point2<f64>> {
+    project(intr, pose, &Point3::new(o.x, o.y, 0.0)).map(|(uv, _, _)| nalgebra::Point2::new(uv[0], uv[1]))
 }
 
 /// Residual sum of squares of a bundle (px²); `None` if a point is behind
@@ -160,14 +180,14 @@ fn apply(b: &Bundle, delta: &DVector<f64>, k: usize) -> Bundle {
     Bundle { intr, poses }
 }
 
-/// Levenberg–Marquardt from `start`, estimating `kud` when `distortion`.
+/// Levenberg–Marquardt from `start`, estimating the first `k` parameters
+/// of [`Bundle::intr`] (4, 5 or 8) and every pose.
 ///
 /// Errors: [`Error::BehindCamera`]-free by construction (steps putting a
 /// point behind its camera are rejected); [`Error::Singular`] if `JᵀJ` is
 /// not invertible at the solution; [`Error::NotConverged`] if no finite
 /// solution is reached.
-pub(crate) fn adjust(start: Bundle, views: &[PlanarView], distortion: bool, max_iterations: usize) -> Result<Adjusted> {
-    let k = if distortion { 5 } else { 4 };
+pub(crate) fn adjust(start: Bundle, views: &[PlanarView], k: usize, max_iterations: usize) -> Result<Adjusted> {
     let mut b = start;
     let mut cost = rss(&b, views).ok_or(Error::NoSolution("initial guess puts the grid behind the camera"))?;
     let mut mu = 1e-3;
@@ -214,8 +234,9 @@ pub(crate) fn adjust(start: Bundle, views: &[PlanarView], distortion: bool, max_
     Ok(Adjusted { bundle: b, rss: cost, jtj_inv, iterations })
 }
 
-/// A camera from the adjusted intrinsics (with `kdu` left to the caller).
-pub(crate) fn camera_of(intr: &[f64; 5]) -> Result<PinholeCamera> {
+/// A camera from the adjusted intrinsics, `kud = k1` (with `kdu` left to
+/// the caller).
+pub(crate) fn camera_of(intr: &[f64; 8]) -> Result<PinholeCamera> {
     Ok(PinholeCamera::new(intr[0], intr[1], intr[2], intr[3])?.with_distortion(intr[4], 0.0)?)
 }
 
@@ -227,12 +248,12 @@ mod tests {
     /// The analytic Jacobians of `project` agree with central differences.
     #[test]
     fn projection_jacobians_match_finite_differences() {
-        let intr = [800.0, 780.0, 320.0, 240.0, -0.2];
+        let intr = [800.0, 780.0, 320.0, 240.0, -0.2, 0.05, 1.5e-3, -8e-4];
         let pose = Pose::new(Vector3::new(0.05, -0.02, 0.7), ThetaU::new(0.3, -0.2, 0.1));
         let o = Point3::new(0.08, -0.05, 0.0);
         let (_, ji, jp) = project(&intr, &pose, &o).unwrap();
         let h = 1e-6;
-        for q in 0..5 {
+        for q in 0..8 {
             let (mut a, mut b) = (intr, intr);
             a[q] += h;
             b[q] -= h;

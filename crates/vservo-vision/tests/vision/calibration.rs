@@ -4,7 +4,7 @@ use nalgebra::{Point2, Point3, Rotation3, Vector3};
 use vservo_core::Pose;
 use vservo_core::camera::PinholeCamera;
 use vservo_vision::Error;
-use vservo_vision::calibration::{CalibrationOptions, PlanarView, calibrate_camera};
+use vservo_vision::calibration::{BrownDistortion, CalibrationOptions, DistortionModel, PlanarView, calibrate_camera};
 use vservo_vision::rng::SplitMix64;
 
 /// The true camera: 640 × 480, barrel distortion.
@@ -85,7 +85,7 @@ fn calibration_without_distortion_model() {
     let t = PinholeCamera::new(600.0, 610.0, 300.0, 250.0).unwrap();
     let p = poses(&mut rng, 4);
     let v = views(&t, &p, &mut rng, 0.0);
-    let opts = CalibrationOptions { distortion: false, ..CalibrationOptions::default() };
+    let opts = CalibrationOptions { distortion: DistortionModel::None, ..CalibrationOptions::default() };
     let c = calibrate_camera(&v, 640, 480, &opts).unwrap();
     assert!(rel(c.camera.px, 600.0) < 1e-8 && rel(c.camera.v0, 250.0) < 1e-8);
     assert_eq!((c.camera.kud, c.camera.kdu, c.std_dev.kud), (0.0, 0.0, 0.0));
@@ -156,4 +156,101 @@ fn calibration_typed_errors() {
         .collect();
     let pv = views(&t.with_distortion(0.0, 0.0).unwrap(), &parallel, &mut rng, 0.0);
     assert!(matches!(calibrate_camera(&pv, 640, 480, &o), Err(Error::DegenerateViews(_))));
+}
+
+/// The Brown–Conrady model `(k1, k2, p1, p2)`: noise-free views of a camera
+/// with all four coefficients non-zero recover every parameter to 1e-8
+/// relative, and `reproject` gives the measured pixels.
+#[test]
+fn calibration_brown_model_noise_free_recovers_k1_k2_p1_p2_to_1e8() {
+    let (px, py, u0, v0) = (800.0, 790.0, 322.0, 241.0);
+    let b = BrownDistortion { k1: -0.2, k2: 0.08, p1: 1.2e-3, p2: -7e-4 };
+    let mut rng = SplitMix64::new(41);
+    let p = poses(&mut rng, 8);
+    let v: Vec<PlanarView> = p
+        .iter()
+        .map(|pose| {
+            let object = grid();
+            let pixels = object
+                .iter()
+                .map(|o| {
+                    let c = pose.transform_point(&Point3::new(o.x, o.y, 0.0));
+                    let (xd, yd) = b.distort(c.x / c.z, c.y / c.z);
+                    Point2::new(u0 + px * xd, v0 + py * yd)
+                })
+                .collect();
+            PlanarView { object, pixels }
+        })
+        .collect();
+    let opts = CalibrationOptions { distortion: DistortionModel::Brown, ..CalibrationOptions::default() };
+    let c = calibrate_camera(&v, 640, 480, &opts).unwrap();
+    let e = c.brown.unwrap();
+    let k = c.camera;
+    for (name, a, t) in [
+        ("px", k.px, px),
+        ("py", k.py, py),
+        ("u0", k.u0, u0),
+        ("v0", k.v0, v0),
+        ("k1", e.k1, b.k1),
+        ("k2", e.k2, b.k2),
+        ("p1", e.p1, b.p1),
+        ("p2", e.p2, b.p2),
+    ] {
+        eprintln!("{name}: relative error {:.2e}", rel(a, t));
+        assert!(rel(a, t) < 1e-8, "{name}: {a} vs {t}");
+    }
+    assert_eq!((k.kud, k.kdu, c.std_dev.kud), (0.0, 0.0, 0.0));
+    assert_eq!(c.model, DistortionModel::Brown);
+    assert!(c.std_dev.brown.is_some() && c.rms < 1e-8, "rms {}", c.rms);
+    let r = c.reproject(3, &v[3].object[10]).unwrap();
+    assert!((r - v[3].pixels[10]).norm() < 1e-8);
+    assert!(c.reproject(8, &v[3].object[10]).is_none());
+    // The seed's model cannot fit this lens (no k2, p1, p2): a residual
+    // far above the Brown model's (measured 0.029 px).
+    let kud = calibrate_camera(&v, 640, 480, &CalibrationOptions::default()).unwrap();
+    assert!(kud.rms > 0.01, "kud model rms {}", kud.rms);
+}
+
+/// With 0.2 px noise the Brown model's reported σ of `k1, k2, p1, p2`
+/// matches the spread over 200 seeded repetitions within 20 %.
+#[test]
+fn calibration_brown_reported_std_matches_spread_over_200_runs() {
+    let (px, py, u0, v0) = (800.0, 790.0, 322.0, 241.0);
+    let b = BrownDistortion { k1: -0.2, k2: 0.08, p1: 1.2e-3, p2: -7e-4 };
+    let mut rng = SplitMix64::new(77);
+    let p = poses(&mut rng, 8);
+    let opts = CalibrationOptions { distortion: DistortionModel::Brown, ..CalibrationOptions::default() };
+    let mut est = Vec::new();
+    let mut reported = [0.0; 4];
+    let runs = 200;
+    for _ in 0..runs {
+        let v: Vec<PlanarView> = p
+            .iter()
+            .map(|pose| {
+                let object = grid();
+                let pixels = object
+                    .iter()
+                    .map(|o| {
+                        let c = pose.transform_point(&Point3::new(o.x, o.y, 0.0));
+                        let (xd, yd) = b.distort(c.x / c.z, c.y / c.z);
+                        Point2::new(u0 + px * xd + 0.2 * rng.gaussian(), v0 + py * yd + 0.2 * rng.gaussian())
+                    })
+                    .collect();
+                PlanarView { object, pixels }
+            })
+            .collect();
+        let c = calibrate_camera(&v, 640, 480, &opts).unwrap();
+        let (e, s) = (c.brown.unwrap(), c.std_dev.brown.unwrap());
+        est.push([e.k1, e.k2, e.p1, e.p2]);
+        for (r, x) in reported.iter_mut().zip([s.k1, s.k2, s.p1, s.p2]) {
+            *r += x / runs as f64;
+        }
+    }
+    for (q, name) in ["k1", "k2", "p1", "p2"].iter().enumerate() {
+        let mean = est.iter().map(|e| e[q]).sum::<f64>() / runs as f64;
+        let spread = (est.iter().map(|e| (e[q] - mean).powi(2)).sum::<f64>() / (runs - 1) as f64).sqrt();
+        let ratio = reported[q] / spread;
+        eprintln!("{name}: reported σ {:.3e}, spread {:.3e}, ratio {ratio:.3}", reported[q], spread);
+        assert!((0.8..=1.2).contains(&ratio), "{name}: ratio {ratio}");
+    }
 }
