@@ -3,10 +3,17 @@
 
 use std::path::{Path, PathBuf};
 
+#[path = "calibrate_report.rs"]
+mod report;
+#[path = "calibrate_study.rs"]
+mod study;
+
+use report::{ReportView, write_report};
+
 use anyhow::{Context, Result, bail};
 use clap::{Subcommand, ValueEnum};
 use vservo::nalgebra::{Point2, Vector3};
-use vservo::vision::calibration::{CalibrationOptions, PlanarView, calibrate_camera};
+use vservo::vision::calibration::{CalibrationOptions, DistortionModel, PlanarView, calibrate_camera};
 use vservo::vision::hand_eye::{HandEyeMethod, HandEyeOptions, HandEyeSetup, hand_eye};
 use vservo::{Pose, ThetaU};
 
@@ -33,6 +40,9 @@ pub enum CalibrateCommand {
         /// Image height, pixels, for CSV views.
         #[arg(long, default_value_t = 480)]
         height: u32,
+        /// Distortion model: none, kud (the seed's radial model, usable in scenarios) or brown (k1, k2, p1, p2; written to [brown], not usable in scenarios).
+        #[arg(long, value_enum, default_value_t = Distortion::Kud)]
+        distortion: Distortion,
     },
     /// Hand-eye transform from flange and target poses (one CSV row per station); prints JSON.
     HandEye {
@@ -46,6 +56,35 @@ pub enum CalibrateCommand {
         #[arg(long, value_enum, default_value_t = Method::ParkMartin)]
         method: Method,
     },
+    /// The "calibrate then servo" study: render chessboard views, calibrate, then servo a UR5e by IBVS and PBVS with the true camera, the calibrated one, and the calibrated one with a hand-eye error.
+    Study {
+        /// Also write the rendered calibration images (view-K.png) and study.csv into this folder.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Image noise of the rendered views, grey levels (contrast 190).
+        #[arg(long, default_value_t = 1.0)]
+        noise: f64,
+        /// Blur of the rendered views (Gaussian σ), pixels.
+        #[arg(long, default_value_t = 0.7)]
+        blur: f64,
+        /// Hand-eye error of the third run: rotation (degrees) and translation (mm).
+        #[arg(long, value_name = "DEG,MM", default_value = "1,5")]
+        hand_eye_error: String,
+        /// Seed of the image noise.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+}
+
+/// `--distortion`.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum Distortion {
+    /// No distortion.
+    None,
+    /// u = u0 + px·x·(1 + kud·r²): the scenario [camera] model.
+    Kud,
+    /// Brown–Conrady k1, k2 (radial), p1, p2 (tangential).
+    Brown,
 }
 
 /// `--setup`.
@@ -69,15 +108,37 @@ pub enum Method {
 /// Runs one calibration command.
 pub fn calibrate(cmd: &CalibrateCommand) -> Result<()> {
     match cmd {
-        CalibrateCommand::Camera { images, grid, points, out, width, height } => match (points, grid) {
-            (Some(dir), None) if images.is_empty() => camera(&csv_views(dir)?, dir, out, *width, *height),
-            (None, Some(spec)) if !images.is_empty() => {
-                let (views, (w, h)) = image_views(images, &GridSpec::parse(spec)?)?;
-                camera(&views, Path::new("the images"), out, w, h)
+        CalibrateCommand::Camera { images, grid, points, out, width, height, distortion } => {
+            let model = match distortion {
+                Distortion::None => DistortionModel::None,
+                Distortion::Kud => DistortionModel::Kud,
+                Distortion::Brown => DistortionModel::Brown,
+            };
+            let opts = CalibrationOptions { distortion: model, ..CalibrationOptions::default() };
+            match (points, grid) {
+                (Some(dir), None) if images.is_empty() => {
+                    let (names, views) = csv_views(dir)?;
+                    let inputs =
+                        names.into_iter().zip(views.iter()).map(|(name, view)| ReportView { name, view, image: None });
+                    camera(&views, inputs.collect(), dir, out, (*width, *height), &opts)
+                }
+                (None, Some(spec)) if !images.is_empty() => {
+                    let (found, (w, h)) = image_views(images, &GridSpec::parse(spec)?)?;
+                    let views: Vec<PlanarView> = found.iter().map(|f| f.1.clone()).collect();
+                    let inputs = found.into_iter().zip(&views).map(|((name, _, image), view)| ReportView {
+                        name,
+                        view,
+                        image: Some(image),
+                    });
+                    camera(&views, inputs.collect(), Path::new("the images"), out, (w, h), &opts)
+                }
+                _ => bail!("give either IMAGES... with --grid chessboard:COLSxROWS:SQUARE_M, or --points DIR"),
             }
-            _ => bail!("give either IMAGES... with --grid chessboard:COLSxROWS:SQUARE_M, or --points DIR"),
-        },
+        }
         CalibrateCommand::HandEye { poses, setup, method } => hand_eye_command(poses, *setup, *method),
+        CalibrateCommand::Study { out, noise, blur, hand_eye_error, seed } => {
+            study::study(out.as_deref(), *noise, *blur, hand_eye_error, *seed)
+        }
     }
 }
 
@@ -106,15 +167,16 @@ fn read_csv(path: &Path, header: &[&str]) -> Result<Vec<Vec<f64>>> {
         .collect()
 }
 
-/// The views of a folder of CSV files.
-fn csv_views(points: &Path) -> Result<Vec<PlanarView>> {
+/// The file names and views of a folder of CSV files.
+fn csv_views(points: &Path) -> Result<(Vec<String>, Vec<PlanarView>)> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(points)
         .with_context(|| format!("cannot read folder {}", points.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "csv"))
         .collect();
     files.sort();
-    files
+    let names = files.iter().map(|f| f.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned()));
+    let views = files
         .iter()
         .map(|f| {
             let rows = read_csv(f, &["X", "Y", "u", "v"])?;
@@ -123,7 +185,8 @@ fn csv_views(points: &Path) -> Result<Vec<PlanarView>> {
                 pixels: rows.iter().map(|r| Point2::new(r[2], r[3])).collect(),
             })
         })
-        .collect::<Result<Vec<_>>>()
+        .collect::<Result<Vec<_>>>()?;
+    Ok((names.collect(), views))
 }
 
 /// A grid given on the command line.
@@ -159,9 +222,12 @@ impl GridSpec {
     }
 }
 
+/// A view found in an image: the image's file name, the view, the image.
+type ImageView = (String, PlanarView, vservo::image::GrayImage);
+
 /// The views of grid images, and the image size. An image whose grid is
 /// not found (partly outside, missing) is reported and left out.
-fn image_views(images: &[PathBuf], grid: &GridSpec) -> Result<(Vec<PlanarView>, (u32, u32))> {
+fn image_views(images: &[PathBuf], grid: &GridSpec) -> Result<(Vec<ImageView>, (u32, u32))> {
     use vservo::image::GrayImage;
     use vservo::image::grid::{ChessboardParams, CircleGridParams, detect_chessboard, detect_circle_grid};
     let mut views = Vec::new();
@@ -188,7 +254,10 @@ fn image_views(images: &[PathBuf], grid: &GridSpec) -> Result<(Vec<PlanarView>, 
             }
         };
         match found {
-            Ok((object, det)) => views.push(PlanarView { object, pixels: det.corners }),
+            Ok((object, det)) => {
+                let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+                views.push((name, PlanarView { object, pixels: det.corners }, img));
+            }
             Err(e) => eprintln!("warning: {}: no grid used: {e}", path.display()),
         }
     }
@@ -196,13 +265,21 @@ fn image_views(images: &[PathBuf], grid: &GridSpec) -> Result<(Vec<PlanarView>, 
     Ok((views, size))
 }
 
-/// Calibrates from `views` and writes `out/camera.toml`.
-fn camera(views: &[PlanarView], from: &Path, out: &Path, width: u32, height: u32) -> Result<()> {
-    let c = calibrate_camera(views, width, height, &CalibrationOptions::default())
+/// Calibrates from `views` and writes `out/camera.toml` and the report
+/// (`report.html`, `views.csv`, `residuals-K.png`).
+fn camera(
+    views: &[PlanarView],
+    inputs: Vec<ReportView<'_>>,
+    from: &Path,
+    out: &Path,
+    (width, height): (u32, u32),
+    opts: &CalibrationOptions,
+) -> Result<()> {
+    let c = calibrate_camera(views, width, height, opts)
         .with_context(|| format!("calibration from {} views in {}", views.len(), from.display()))?;
     let cam = c.camera;
     let s = c.std_dev;
-    let toml = format!(
+    let mut toml = format!(
         "# vservo calibrate camera: {} views, RMS {:.4} px, outlier views {:?}\n\
          # standard deviations: px {:.3e}, py {:.3e}, u0 {:.3e}, v0 {:.3e}, kud {:.3e}\n\
          [camera]\npx = {:?}\npy = {:?}\nu0 = {:?}\nv0 = {:?}\nwidth = {width}\nheight = {height}\nkud = {:?}\nkdu = {:?}\n",
@@ -221,10 +298,37 @@ fn camera(views: &[PlanarView], from: &Path, out: &Path, width: u32, height: u32
         cam.kud,
         cam.kdu
     );
+    let brown_note = "scenarios use the kud model only: [camera] above leaves the Brown distortion out (kud = kdu = 0)";
+    if let (Some(b), Some(sb)) = (c.brown, c.std_dev.brown) {
+        toml.push_str(&format!(
+            "\n# Brown–Conrady distortion (undistorted → distorted normalised coordinates):\n\
+             # x_d = x(1 + k1 r² + k2 r⁴) + 2 p1 x y + p2 (r² + 2x²), y_d = y(1 + k1 r² + k2 r⁴) + p1 (r² + 2y²) + 2 p2 x y\n\
+             # {brown_note}\n\
+             # standard deviations: k1 {:.3e}, k2 {:.3e}, p1 {:.3e}, p2 {:.3e}\n\
+             [brown_distortion]\nk1 = {:?}\nk2 = {:?}\np1 = {:?}\np2 = {:?}\n",
+            sb.k1, sb.k2, sb.p1, sb.p2, b.k1, b.k2, b.p1, b.p2
+        ));
+    }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let file = out.join("camera.toml");
     std::fs::write(&file, toml).with_context(|| format!("cannot write {}", file.display()))?;
+    write_report(out, &inputs, &c, width, height)?;
     println!("{} (RMS {:.4} px over {} views)", file.display(), c.rms, views.len());
+    for (k, (v, rms)) in inputs.iter().zip(&c.view_rms).enumerate() {
+        let flag = if c.outliers.contains(&k) { "  outlier" } else { "" };
+        println!("  view {k} ({}): RMS {rms:.4} px{flag}", v.name);
+    }
+    println!(
+        "  px {:.3} ± {:.2e}, py {:.3} ± {:.2e}, u0 {:.3} ± {:.2e}, v0 {:.3} ± {:.2e}, kud {:.5} ± {:.2e}",
+        cam.px, s.px, cam.py, s.py, cam.u0, s.u0, cam.v0, s.v0, cam.kud, s.kud
+    );
+    if let Some(b) = c.brown {
+        println!(
+            "  brown k1 {:.6}, k2 {:.6}, p1 {:.3e}, p2 {:.3e} ([brown_distortion]; {brown_note})",
+            b.k1, b.k2, b.p1, b.p2
+        );
+    }
+    println!("{} (residuals magnified {}x)", out.join("report.html").display(), report::MAGNIFY);
     Ok(())
 }
 

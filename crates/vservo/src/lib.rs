@@ -14,6 +14,8 @@
 //!   dot tracking and region moments.
 //! * [`report`]: plots (SVG/PNG) and self-contained HTML reports of runs and
 //!   sweeps.
+//! * [`study`]: the "calibrate then servo" study (render a chessboard,
+//!   calibrate, servo with the calibrated camera and a hand-eye error).
 //! * [`nalgebra`]: the exact version of the linear-algebra crate every
 //!   vservo type is built on, so users need not pin it themselves.
 //!
@@ -43,6 +45,8 @@ pub use vservo_image as image;
 pub use vservo_report as report;
 pub use vservo_sim as sim;
 pub use vservo_vision as vision;
+
+pub mod study;
 
 /// Any error of the vservo crates.
 #[derive(Debug, thiserror::Error)]
