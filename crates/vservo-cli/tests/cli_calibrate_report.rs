@@ -146,5 +146,10 @@ fn calibrate_study_then_camera_then_run() {
     std::fs::write(dir.join("calibrated.toml"), scenario).unwrap();
     let r = vservo(&dir, &["run", "calibrated.toml", "--out", "run"]).ok();
     assert!(r.stdout.contains("outcome:    converged"), "{}", r.stdout);
+    // bad options: one-line errors
+    let msg = vservo(&dir, &["calibrate", "study", "--hand-eye-error", "1"]).failed();
+    assert!(msg.contains("bad --hand-eye-error"), "{msg}");
+    let msg = vservo(&dir, &["calibrate", "study", "--noise=-1"]).failed();
+    assert!(msg.contains("--noise"), "{msg}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -235,9 +235,13 @@ pub fn calibrate_images(images: &[GrayImage]) -> Result<(Calibration, Vec<usize>
 /// The whole study: [`render_views`], [`calibrate_images`], then the six
 /// runs of the module documentation.
 ///
-/// Errors: those of [`render_views`] and [`calibrate_images`];
-/// [`crate::Error::Sim`] for a non-finite hand-eye error.
+/// Errors: [`crate::Error::Sim`] for a non-finite hand-eye error (checked
+/// first); those of [`render_views`] and [`calibrate_images`]; those of the
+/// simulation.
 pub fn calibrate_then_servo(opts: &StudyOptions) -> Result<StudyReport> {
+    if !(opts.hand_eye_error_deg.is_finite() && opts.hand_eye_error_mm.is_finite()) {
+        return Err(crate::sim::SimError::NonFinite { what: "hand-eye error of the study" }.into());
+    }
     let images = render_views(opts)?;
     let (calibration, views_used) = calibrate_images(&images)?;
     let truth = true_camera()?;

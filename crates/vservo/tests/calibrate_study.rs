@@ -59,3 +59,14 @@ fn study_noise_free_calibrated_runs_match_truth_and_hand_eye_error_shows() {
         assert!(p.camera_error.0 > 4e-3, "the camera itself ends off the true goal: {p:?}");
     }
 }
+
+/// Bad options are typed errors, not panics or NaN runs.
+#[test]
+fn study_bad_options_are_typed_errors() {
+    let bad_noise = StudyOptions { noise_grey: -1.0, ..StudyOptions::default() };
+    assert!(matches!(calibrate_then_servo(&bad_noise), Err(vservo::Error::Image(_))));
+    let bad_blur = StudyOptions { blur_px: f64::NAN, ..StudyOptions::default() };
+    assert!(matches!(calibrate_then_servo(&bad_blur), Err(vservo::Error::Image(_))));
+    let bad_hand_eye = StudyOptions { hand_eye_error_deg: f64::NAN, ..StudyOptions::default() };
+    assert!(matches!(calibrate_then_servo(&bad_hand_eye), Err(vservo::Error::Sim(_))));
+}
