@@ -6,17 +6,17 @@
 use nalgebra::DMatrix;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use vservo_core::{Pose, Screw};
 use vservo_sim::robot::{Command, CommandFrame, EyeToHand, FreeCamera, PanTilt, Robot, SerialArm, Unicycle};
 use vservo_sim::target::{Motion, SinusoidKind, Target};
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
 thread_local! {
     static COUNTING: Cell<bool> = const { Cell::new(false) };
+    // Per thread, so that tests running in parallel do not count each
+    // other's allocations.
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
 }
 
 #[allow(unsafe_code)]
@@ -25,7 +25,7 @@ thread_local! {
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if COUNTING.with(|c| c.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+            ALLOCATIONS.with(|a| a.set(a.get() + 1));
         }
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
@@ -38,7 +38,7 @@ unsafe impl GlobalAlloc for Counting {
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         if COUNTING.with(|c| c.get()) {
-            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+            ALLOCATIONS.with(|a| a.set(a.get() + 1));
         }
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
@@ -50,11 +50,11 @@ static GLOBAL: Counting = Counting;
 
 /// Runs `f` and returns how many allocations it made on this thread.
 fn count<F: FnMut()>(mut f: F) -> usize {
-    ALLOCATIONS.store(0, Ordering::Relaxed);
+    ALLOCATIONS.with(|a| a.set(0));
     COUNTING.with(|c| c.set(true));
     f();
     COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.load(Ordering::Relaxed)
+    ALLOCATIONS.with(|a| a.get())
 }
 
 fn exercise(robot: &mut dyn Robot) -> usize {
@@ -125,4 +125,29 @@ fn stepping_does_not_allocate() {
         }
     });
     assert_eq!(allocations, 0);
+}
+
+/// A whole run allocates the same with 40 iterations as with 80: nothing
+/// per iteration, for the exact path and the camera in the loop (render,
+/// track, features, law, step), without recording.
+#[test]
+fn runs_allocate_nothing_per_iteration() {
+    use vservo_sim::runner::{RunOptions, Simulation};
+    use vservo_sim::scenario::{Scenario, builtin};
+    for name in ["ibvs-4-points", "ibvs-4-points-images", "moments-images"] {
+        let b = builtin::get(name).expect("built in");
+        let mut s = Scenario::from_toml(b.text, b.name).expect("valid");
+        s.stop_error = 0.0;
+        let mut allocations = |n: usize| {
+            s.max_iterations = n;
+            let mut sim = Simulation::new(&s).expect("builds");
+            count(|| {
+                let r = sim.run(RunOptions::default()).expect("runs");
+                assert_eq!(r.iterations, n);
+            })
+        };
+        let (short, long) = (allocations(40), allocations(80));
+        println!("{name}: {short} allocations in a 40-iteration run, {long} in an 80-iteration one");
+        assert_eq!(short, long, "{name} allocates per iteration");
+    }
 }
