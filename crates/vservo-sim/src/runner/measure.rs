@@ -6,8 +6,11 @@
 //! the intrinsics the controller believes (`[noise] estimated_camera`,
 //! coarse calibration). This applies to every feature measured from image
 //! points (points, pixel points, polar points, log-depth, segments, moment
-//! features of polygons). Lines, ellipses, spheres and cylinders are
-//! measured exactly from their 3D primitive. 3D features (translation, θu,
+//! features of polygons). Lines and ellipses are measured exactly from
+//! their 3D primitive, or, with noise or a coarse calibration, sampled
+//! along their image and fitted back (`contour`); sphere and cylinder
+//! features are exact (the scenario checks refuse noise and a coarse
+//! calibration with them). 3D features (translation, θu,
 //! 3D point, the depth of `log Z/Z*`) use [`View::pose`]: the true pose, or
 //! the pose estimated from the image points (`[pose]`, `pose_source`).
 //! Depths in `L` are chosen per feature (`depth = current | desired |
@@ -15,6 +18,7 @@
 
 use super::{
     camera_loop::ImageMeasurements,
+    contour,
     world::{Cameras, Geometry},
 };
 use crate::scenario::{
@@ -26,8 +30,8 @@ use vservo_core::{
     camera::UnifiedCamera,
     control::{Selection, Task},
     feature::{
-        CylinderFeature, DepthFeature, EllipseFeature, InvariantChoice, MomentKind, MomentNormalization, Moments,
-        OmniPointFeature, PixelPointFeature, Point3dFeature, PointFeature, PolarPointFeature, SegmentFeature,
+        CylinderFeature, DepthFeature, EllipseFeature, InvariantChoice, LineFeature, MomentKind, MomentNormalization,
+        Moments, OmniPointFeature, PixelPointFeature, Point3dFeature, PointFeature, PolarPointFeature, SegmentFeature,
         SegmentParametrization, SixMomentFeatures, SphereFeature, ThetaUFeature, ThetaUKind, TranslationFeature,
         TranslationKind,
     },
@@ -128,6 +132,30 @@ fn pixel_point(cams: &Cameras, u: f64, v: f64) -> Result<(f64, f64, f64, f64)> {
     }
     let (x, y) = cams.estimated.pixel_to_meter_exact(u, v)?;
     Ok((x, y, u, v))
+}
+
+/// A line feature as the camera measures it ([`contour::measure_line`])
+/// when noise or a coarse calibration applies; the exact one otherwise.
+/// The plane of the interaction matrix stays the true one.
+fn measured_line(cams: &Cameras, exact: LineFeature, noise: &mut Option<(f64, &mut Lcg)>) -> Result<LineFeature> {
+    if !contour::applies(cams, noise) {
+        return Ok(exact);
+    }
+    LineFeature::from_image_line(contour::measure_line(cams, exact.image_line(), noise)?, exact.plane)
+}
+
+/// An ellipse feature as the camera measures it
+/// ([`contour::measure_ellipse`]) when noise or a coarse calibration
+/// applies; the exact one otherwise.
+fn measured_ellipse(
+    cams: &Cameras,
+    exact: EllipseFeature,
+    noise: &mut Option<(f64, &mut Lcg)>,
+) -> Result<EllipseFeature> {
+    if !contour::applies(cams, noise) {
+        return Ok(exact);
+    }
+    EllipseFeature::from_ellipse(&contour::measure_ellipse(cams, &exact.ellipse(), noise)?, exact.plane)
 }
 
 /// The points a point-like feature uses: all of them, or the one `point`
@@ -327,18 +355,20 @@ impl CompiledFeature {
             }
             (Geometry::Lines(lines), FeatureFamily::Line {}) => {
                 for l in lines {
-                    task.push(
-                        &vservo_core::feature::LineFeature::from_line3(&c_m_o, l)?,
-                        &vservo_core::feature::LineFeature::from_line3(&cd_m_oi, l)?,
-                        sel,
-                    )?;
+                    let s = measured_line(cams, LineFeature::from_line3(&c_m_o, l)?, &mut current.noise)?;
+                    let sd = measured_line(cams, LineFeature::from_line3(&cd_m_oi, l)?, &mut desired.noise)?;
+                    task.push(&s, &sd, sel)?;
                 }
             }
             (Geometry::Circle(c), FeatureFamily::Ellipse {}) => {
-                task.push(&EllipseFeature::from_circle(&c_m_o, c)?, &EllipseFeature::from_circle(&cd_m_oi, c)?, sel)?
+                let s = measured_ellipse(cams, EllipseFeature::from_circle(&c_m_o, c)?, &mut current.noise)?;
+                let sd = measured_ellipse(cams, EllipseFeature::from_circle(&cd_m_oi, c)?, &mut desired.noise)?;
+                task.push(&s, &sd, sel)?
             }
-            (Geometry::Sphere(s), FeatureFamily::Ellipse {}) => {
-                task.push(&EllipseFeature::from_sphere(&c_m_o, s)?, &EllipseFeature::from_sphere(&cd_m_oi, s)?, sel)?
+            (Geometry::Sphere(sp), FeatureFamily::Ellipse {}) => {
+                let s = measured_ellipse(cams, EllipseFeature::from_sphere(&c_m_o, sp)?, &mut current.noise)?;
+                let sd = measured_ellipse(cams, EllipseFeature::from_sphere(&cd_m_oi, sp)?, &mut desired.noise)?;
+                task.push(&s, &sd, sel)?
             }
             (Geometry::Sphere(s), FeatureFamily::Sphere {}) => {
                 task.push(&SphereFeature::from_sphere(&c_m_o, s)?, &SphereFeature::from_sphere(&cd_m_oi, s)?, sel)?

@@ -29,6 +29,7 @@
 
 mod builder;
 mod camera_loop;
+mod contour;
 mod measure;
 pub(crate) mod pose_source;
 mod record;

@@ -187,6 +187,22 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
         positive("noise.estimated_camera.py", e.py)?;
         finite("noise.estimated_camera.u0", &[e.u0, e.v0])?;
     }
+    if n.pixel_sigma > 0.0 || n.estimated_camera.is_some() {
+        // Lines and ellipses are sampled, perturbed and fitted back; the
+        // sphere (xg, yg, a) and cylinder features are not measured from
+        // pixels, so the setting would be silently ignored.
+        if let Some(i) = s.features.iter().position(|f| matches!(f.kind(), FeatureKind::Sphere | FeatureKind::Cylinder))
+        {
+            let key = if n.pixel_sigma > 0.0 { "noise.pixel_sigma" } else { "noise.estimated_camera" };
+            return Err(issue(
+                key,
+                format!(
+                    "has no effect on feature[{i}] (`{}`), measured exactly from its 3D primitive: remove it, or use an ellipse feature of the sphere",
+                    kind_name(&s.features[i].kind())
+                ),
+            ));
+        }
+    }
     if s.control.saturation != SaturationSpec::default() && !matches!(s.robot, RobotSpec::FreeCamera { .. }) {
         return Err(issue(
             "control.saturation",

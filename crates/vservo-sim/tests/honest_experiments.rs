@@ -1,0 +1,71 @@
+//! Issue 10, "Honest experiments": a setting either acts on every feature
+//! or is refused. Pixel noise and a coarse calibration reach lines and
+//! ellipses (sampled along the image primitive, perturbed, fitted back);
+//! for sphere and cylinder features they are refused.
+
+use vservo_sim::{
+    runner::{Outcome, RunOptions, RunResult, Simulation},
+    scenario::{Scenario, builtin},
+};
+
+fn text(name: &str) -> String {
+    builtin::get(name).unwrap_or_else(|| panic!("{name} is built in")).text.to_string()
+}
+
+fn run(text: &str) -> RunResult {
+    let s = Scenario::from_toml(text, "test").unwrap_or_else(|e| panic!("{e}"));
+    let mut sim = Simulation::new(&s).unwrap_or_else(|e| panic!("{e}"));
+    sim.run(RunOptions { record: true, analysis: false, frames_every: 0 }).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The error norms of a run, row by row.
+fn norms(r: &RunResult) -> Vec<f64> {
+    r.recording.as_ref().expect("recorded").rows().iter().map(|row| row.e_norm).collect()
+}
+
+fn with_noise(base: &str, noise: &str) -> String {
+    // a looser stop: with noise ‖e‖ has a floor
+    base.replace("stop_error = 1e-6", "stop_error = 1e-3") + "\n[noise]\nseed = 7\n" + noise + "\n"
+}
+
+#[test]
+fn pixel_noise_and_coarse_intrinsics_reach_line_features() {
+    let base = text("lines");
+    let exact = run(&with_noise(&base, "pixel_sigma = 0.0"));
+    let noisy = run(&with_noise(&base, "pixel_sigma = 1.0"));
+    let coarse = run(&with_noise(&base, "estimated_camera = { px = 880.0, py = 720.0, u0 = 330.0, v0 = 232.0 }"));
+    for r in [&exact, &noisy, &coarse] {
+        assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+    }
+    // σ = 0 is the exact path bit for bit; σ = 1 px and a coarse
+    // calibration change the runs (they were bit-identical before)
+    let plain = run(&base.replace("stop_error = 1e-6", "stop_error = 1e-3"));
+    assert_eq!(norms(&exact), norms(&plain));
+    assert_ne!(norms(&noisy), norms(&exact));
+    assert_ne!(norms(&coarse), norms(&exact));
+    // the noise is of the size of a pixel: the first error moves by about
+    // 1 px / 800 px per component, not more than a few times that
+    let d = (norms(&noisy)[0] - norms(&exact)[0]).abs();
+    println!("first ‖e‖ moved by {d:.2e} with 1 px of noise");
+    assert!(d > 1e-6 && d < 1e-2, "{d}");
+}
+
+#[test]
+fn pixel_noise_reaches_ellipse_features() {
+    let base = text("ellipse-circle");
+    let exact = run(&with_noise(&base, "pixel_sigma = 0.0"));
+    let noisy = run(&with_noise(&base, "pixel_sigma = 0.5"));
+    assert_eq!(noisy.outcome, Outcome::Converged, "{}", noisy.message);
+    assert_ne!(norms(&noisy), norms(&exact));
+}
+
+#[test]
+fn settings_without_effect_are_refused() {
+    let base = text("sphere");
+    for noise in ["pixel_sigma = 0.5", "estimated_camera = { px = 880.0, py = 880.0, u0 = 320.0, v0 = 240.0 }"] {
+        let t = base.clone() + "\n[noise]\n" + noise + "\n";
+        let e = Scenario::from_toml(&t, "t").expect_err("refused");
+        assert!(e.key.as_deref().is_some_and(|k| k.starts_with("noise.")), "{e}");
+        assert!(e.message.contains("has no effect"), "{e}");
+    }
+}
