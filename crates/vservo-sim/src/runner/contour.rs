@@ -73,7 +73,7 @@ pub fn measure_line(cams: &Cameras, exact: ImageLine, noise: &mut Option<(f64, &
         t0 = t0.max(a.min(b));
         t1 = t1.min(a.max(b));
     }
-    if !(t1 > t0) {
+    if t1.is_nan() || t1 <= t0 {
         return Err(Error::Degenerate("the line does not cross the image".into()));
     }
     let mut pts = [Vector2::zeros(); LINE_SAMPLES];
