@@ -180,6 +180,9 @@ fn check_command(file: &str) -> Result<bool> {
                 s.max_iterations,
                 s.dt
             );
+            for w in s.warnings() {
+                eprintln!("warning: {origin}: key `{}`: {}", w.key, w.message);
+            }
             Ok(true)
         }
         Err(r) => {

@@ -91,7 +91,9 @@ fn simulate(loaded: &Loaded, every: Option<usize>) -> Result<(RunResult, RunData
     let mut data = convert::run_data(&sim, s, &loaded.text, &result);
     data.camera = frames::camera_frames(&sim, &result.frames)
         .with_context(|| format!("cannot draw the frames of `{}`", s.name))?;
-    Ok((result, data, None))
+    let warnings: Vec<String> =
+        s.warnings().iter().map(|w| format!("{}: key `{}`: {}", s.name, w.key, w.message)).collect();
+    Ok((result, data, (!warnings.is_empty()).then(|| warnings.join("\nwarning: "))))
 }
 
 /// `vservo run`.

@@ -69,3 +69,21 @@ fn settings_without_effect_are_refused() {
         assert!(e.message.contains("has no effect"), "{e}");
     }
 }
+
+/// Issue 10: a gain with λ·dt ≥ 2 is warned about and the run ends in a
+/// typed outcome, not a quiet iteration limit (the speed limits keep the
+/// chattering camera bounded, so it does not diverge).
+#[test]
+fn a_discrete_time_unstable_gain_is_an_oscillation() {
+    let base = text("ibvs-4-points");
+    // dt = 0.04: λ = 49 → λ·dt = 1.96 < 2, λ = 51 → 2.04
+    let stable = base.replace("gain = 0.5 ", "gain = 49.0 ");
+    let unstable = base.replace("gain = 0.5 ", "gain = 51.0 ");
+    let s = Scenario::from_toml(&unstable, "t").expect("valid");
+    assert!(s.warnings().iter().any(|w| w.key == "control.gain" && w.message.contains("≥ 2")));
+    assert_eq!(run(&stable).outcome, Outcome::Converged);
+    let r = run(&unstable);
+    assert_eq!(r.outcome, Outcome::Oscillation, "{}", r.message);
+    assert!(r.message.contains("λ·dt = 2.040 ≥ 2"), "{}", r.message);
+    assert!(r.iterations < 100, "stopped after {} iterations", r.iterations);
+}

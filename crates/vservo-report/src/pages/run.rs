@@ -68,7 +68,8 @@ fn outcome_class(outcome: Option<Outcome>) -> &'static str {
             | Outcome::JointLimit
             | Outcome::IterationLimit
             | Outcome::PoseLost
-            | Outcome::TrackLost,
+            | Outcome::TrackLost
+            | Outcome::Oscillation,
         ) => "bad",
         None => "",
     }

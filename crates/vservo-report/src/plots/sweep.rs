@@ -139,6 +139,7 @@ fn outcome_colour(outcome: SampleOutcome) -> RGBColor {
         SampleOutcome::Run(Outcome::IterationLimit) => RGBColor(127, 127, 127),
         SampleOutcome::Run(Outcome::PoseLost) => RGBColor(23, 190, 207),
         SampleOutcome::Run(Outcome::TrackLost) => RGBColor(188, 189, 34),
+        SampleOutcome::Run(Outcome::Oscillation) => RGBColor(227, 119, 194),
         SampleOutcome::Error => RGBColor(40, 40, 40),
     }
 }

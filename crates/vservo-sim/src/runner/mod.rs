@@ -74,6 +74,11 @@ pub enum Outcome {
     /// `[pose] source = "estimated"`: the pose of a target could not be
     /// estimated from its image points (degenerate view, no solution).
     PoseLost,
+    /// The error flips direction at every iteration without decreasing
+    /// (`e_k · e_{k−1} < 0` for [`OSCILLATION_WINDOW`] iterations in a row
+    /// while `‖e‖` stays above half its value at the start): the
+    /// discrete-time law overshoots, typically `λ·dt ≥ 2`.
+    Oscillation,
     /// Camera in the loop: the tracker lost a dot (it left its search
     /// window, touched the image border, merged with another, changed area)
     /// or the tracked region touched the image border.
@@ -82,7 +87,7 @@ pub enum Outcome {
 
 impl Outcome {
     /// Every outcome, in a fixed order (for tables).
-    pub const ALL: [Outcome; 8] = [
+    pub const ALL: [Outcome; 9] = [
         Outcome::Converged,
         Outcome::LocalMinimum,
         Outcome::FeatureLeftImage,
@@ -91,6 +96,7 @@ impl Outcome {
         Outcome::IterationLimit,
         Outcome::PoseLost,
         Outcome::TrackLost,
+        Outcome::Oscillation,
     ];
 
     /// Its name in reports and CSV files.
@@ -104,6 +110,7 @@ impl Outcome {
             Outcome::IterationLimit => "iteration-limit",
             Outcome::PoseLost => "pose-lost",
             Outcome::TrackLost => "track-lost",
+            Outcome::Oscillation => "oscillation",
         }
     }
 }
@@ -127,6 +134,10 @@ pub struct RunOptions {
     /// keeps none. At most [`MAX_FRAMES`] frames may be asked for.
     pub frames_every: usize,
 }
+
+/// Iterations in a row of a sign-flipping, non-decreasing error that end a
+/// run with [`Outcome::Oscillation`].
+pub const OSCILLATION_WINDOW: usize = 20;
 
 /// The largest number of frames a run keeps (`max_iterations /
 /// frames_every`), about 300 MB of 640x480 frames.
@@ -361,6 +372,7 @@ impl Simulation {
         let mut last_error = f64::NAN;
         let mut final_c_m_o;
         let mut pixels: Vec<Option<[f64; 2]>> = vec![None; self.tracked.len()];
+        let mut oscillation = OscillationDetector::new(64);
         for k in 0..self.scenario.max_iterations {
             let t = k as f64 * dt;
             let mut poses = std::mem::take(&mut self.c_m_o);
@@ -531,10 +543,20 @@ impl Simulation {
                     Outcome::LocalMinimum,
                     format!("‖e‖ = {e_norm:.3e} but L̂⁺e ≈ 0 (rank {rank}, velocity {:.2e}) at iteration {k}", v.norm()),
                 ))
-            } else if !e_norm.is_finite() || e_norm > self.scenario.divergence_error {
+            } else if !e_norm.is_finite() {
+                Some((Outcome::Diverged, format!("‖e‖ is not finite ({e_norm}) at iteration {k}")))
+            } else if e_norm > self.scenario.divergence_error {
                 Some((
                     Outcome::Diverged,
                     format!("‖e‖ = {e_norm:.3e} exceeded {:.1e} at iteration {k}", self.scenario.divergence_error),
+                ))
+            } else if oscillation.observe(self.task.error(), e_norm) {
+                Some((
+                    Outcome::Oscillation,
+                    format!(
+                        "the error flipped direction at each of the last {OSCILLATION_WINDOW} iterations without decreasing (‖e‖ = {e_norm:.3e}) at iteration {k}{}",
+                        gain_note(&self.scenario)
+                    ),
                 ))
             } else {
                 report
@@ -581,6 +603,49 @@ impl Simulation {
         let l_hat = self.servo.config().interaction.l_hat(&self.task).ok()?;
         let margin = stability(&l, &l_hat, self.servo.config().inverse).ok()?.min_real_part();
         margin.is_finite().then_some(margin)
+    }
+}
+
+/// Watches `e_k · e_{k−1}` for the oscillation outcome (no allocation
+/// after the first iterations).
+struct OscillationDetector {
+    previous: Vec<f64>,
+    flips: usize,
+    start_norm: f64,
+}
+
+impl OscillationDetector {
+    fn new(capacity: usize) -> Self {
+        Self { previous: Vec::with_capacity(capacity), flips: 0, start_norm: 0.0 }
+    }
+
+    /// `true` when the error has flipped direction at each of the last
+    /// [`OSCILLATION_WINDOW`] iterations while staying above half its norm
+    /// at the start of the streak.
+    fn observe(&mut self, e: &[f64], norm: f64) -> bool {
+        let dot: f64 =
+            if self.previous.len() == e.len() { self.previous.iter().zip(e).map(|(a, b)| a * b).sum() } else { 0.0 };
+        if dot < 0.0 {
+            if self.flips == 0 {
+                self.start_norm = norm;
+            }
+            self.flips += 1;
+        } else {
+            self.flips = 0;
+        }
+        self.previous.clear();
+        self.previous.extend_from_slice(e);
+        self.flips >= OSCILLATION_WINDOW && norm > 0.5 * self.start_norm
+    }
+}
+
+/// `"; λ·dt = X ≥ 2 ..."` when the scenario's gain explains an oscillation.
+fn gain_note(s: &Scenario) -> String {
+    match crate::scenario::largest_gain_step(s) {
+        Some(g) if g >= 2.0 => {
+            format!(" (λ·dt = {g:.3} ≥ 2: the discrete-time law e_k+1 = (1 − λ·dt) e_k is unstable)")
+        }
+        _ => String::new(),
     }
 }
 

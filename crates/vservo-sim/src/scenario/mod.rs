@@ -16,12 +16,14 @@ pub(crate) mod error;
 mod locate;
 pub mod spec;
 mod validate;
+mod warnings;
 
 pub use validate::{accepted_targets, component_names};
 pub(crate) use validate::{plane_normal, uses_pose};
 
 pub use error::ScenarioError;
 pub use spec::*;
+pub use warnings::{Warning, largest_gain_step};
 
 /// The largest `max_iterations` a scenario may ask for: a recorded run
 /// keeps every row in memory (a few hundred bytes each).
