@@ -1,0 +1,113 @@
+"""Pose, homography, calibration, hand-eye, rendering and dot tracking."""
+import math
+
+import numpy as np
+import pytest
+
+import vservo as vs
+
+TRUTH = vs.Pose([0.02, -0.01, 0.6], np.radians([25, -10, 5]))
+TAG = np.array([[-0.05, -0.05, 0], [0.05, -0.05, 0], [0.05, 0.05, 0], [-0.05, 0.05, 0]])
+CUBE = np.array([[x, y, z] for x in (-0.1, 0.1) for y in (-0.1, 0.1) for z in (0.0, 0.15)])
+
+
+def image(c_m_o, pts):
+    return vs.project(c_m_o.transform(pts))
+
+
+@pytest.mark.parametrize("method", ["auto", "planar", "p3p"])
+def test_planar_pose(method):
+    r = vs.estimate_pose(TAG, image(TRUTH, TAG), method=method)
+    np.testing.assert_allclose(r["c_m_o"].matrix(), TRUTH.matrix(), atol=1e-8)
+    assert r["rms"] < 1e-9
+
+
+@pytest.mark.parametrize("method", ["dlt", "dementhon", "auto"])
+def test_3d_pose(method):
+    r = vs.estimate_pose(CUBE, image(TRUTH, CUBE), method=method)
+    np.testing.assert_allclose(r["c_m_o"].matrix(), TRUTH.matrix(), atol=1e-8)
+
+
+def test_ransac_pose_rejects_an_outlier():
+    xy = image(TRUTH, CUBE)
+    xy[3] += [0.05, -0.04]
+    r = vs.ransac_pose(CUBE, xy)
+    assert r["inliers"].dtype == bool and r["inliers"].shape == (8,)
+    assert not r["inliers"][3] and r["inlier_count"] == 7
+    np.testing.assert_allclose(r["c_m_o"].t, TRUTH.t, atol=1e-6)
+
+
+def test_homography_and_decomposition():
+    c2_m_c1 = vs.Pose([0.1, 0.0, 0.05], [0.0, 0.1, 0.05])
+    plane = np.array([[x, y, 1.0] for x in (-0.3, 0.0, 0.3) for y in (-0.2, 0.2)])  # Z = 1 in view 1
+    p1, p2 = vs.project(plane), vs.project(c2_m_c1.transform(plane))
+    H = vs.homography(p1, p2)
+    assert H.shape == (3, 3)
+    h = np.c_[p1, np.ones(len(p1))] @ H.T
+    np.testing.assert_allclose(h[:, :2] / h[:, 2:], p2, atol=1e-10)
+    r = vs.ransac_homography(p1, p2)
+    assert r["inlier_count"] == 6 and r["H"].shape == (3, 3)
+    sols = vs.decompose_homography(H)
+    best = min(sols, key=lambda s: np.linalg.norm(s["R"] - c2_m_c1.rotation))
+    np.testing.assert_allclose(best["R"], c2_m_c1.rotation, atol=1e-8)
+    np.testing.assert_allclose(best["t_over_d"], c2_m_c1.t / 1.0, atol=1e-8)
+    np.testing.assert_allclose(best["normal"], [0, 0, 1], atol=1e-8)
+
+
+def test_calibration_recovers_the_camera():
+    cam = vs.Camera(810, 790, 322, 236)
+    grid2 = np.array([[0.03 * i, 0.03 * j] for i in range(6) for j in range(5)])
+    grid3 = np.c_[grid2, np.zeros(len(grid2))]
+    views = []
+    for tu in ([0.3, 0.0, 0.1], [0.0, 0.35, -0.1], [-0.25, -0.2, 0.2], [0.2, -0.3, 0.0]):
+        m = vs.Pose([-0.07, -0.06, 0.5], tu)
+        views.append((grid2, cam.project(m.transform(grid3))))
+    r = vs.calibrate_camera(views, 640, 480, distortion=False)
+    est = r["camera"]
+    assert abs(est.px - 810) < 1e-6 and abs(est.v0 - 236) < 1e-6
+    assert len(r["poses"]) == 4 and r["rms"] < 1e-6
+
+
+def test_hand_eye():
+    e_m_c = vs.Pose([0.05, 0.0, 0.1], [0.0, 0.0, 0.3])
+    b_m_o = vs.Pose([0.5, 0.2, 0.0], [0.0, 0.0, 0.0])
+    b_m_e = [vs.Pose([0.3 + 0.02 * i, 0.1, 0.6], [0.3 * math.sin(i), 0.2 * math.cos(i), 0.1 * i]) for i in range(6)]
+    c_m_o = [(b * e_m_c).inverse() * b_m_o for b in b_m_e]
+    r = vs.hand_eye(b_m_e, c_m_o)
+    np.testing.assert_allclose(r["X"].matrix(), e_m_c.matrix(), atol=1e-8)
+    np.testing.assert_allclose(r["Z"].matrix(), b_m_o.matrix(), atol=1e-8)
+
+
+def test_render_and_track_dots():
+    cam = vs.Camera(800, 800, 320, 240)
+    centers = np.array([[-0.05, -0.05], [0.05, -0.05], [0.05, 0.05], [-0.05, 0.05]])
+    c_m_o = vs.Pose([0, 0, 0.6])
+    img = vs.render_dots(cam, c_m_o, centers, 0.01, 640, 480)
+    assert img.shape == (480, 640) and img.dtype == np.uint8
+    expected = cam.project(c_m_o.transform(np.c_[centers, np.zeros(4)]))
+    trackers = [vs.DotTracker(img, tuple(uv)) for uv in expected]
+    moved = vs.Pose([0.002, 0, 0.6])
+    img2 = vs.render_dots(cam, moved, centers, 0.01, 640, 480)
+    exp2 = cam.project(moved.transform(np.c_[centers, np.zeros(4)]))
+    for t, uv in zip(trackers, exp2):
+        m = t.track(img2)
+        assert abs(m["u"] - uv[0]) < 0.05 and abs(m["v"] - uv[1]) < 0.05
+        assert m["area"] > 0
+    blank = np.full((480, 640), 230, dtype=np.uint8)
+    with pytest.raises(vs.TrackingError):
+        trackers[0].track(blank)
+    with pytest.raises(vs.ShapeError):
+        vs.DotTracker(np.zeros((4, 4), dtype=np.float64), (1.0, 1.0))
+    with pytest.raises(vs.ImageError):
+        vs.load_image("/nonexistent.png")
+
+
+def test_vision_errors():
+    with pytest.raises(vs.VisionError):
+        vs.estimate_pose(TAG[:2], image(TRUTH, TAG[:2]), method="planar")
+    with pytest.raises(vs.ShapeError):
+        vs.estimate_pose(TAG, image(TRUTH, TAG)[:3])
+    with pytest.raises(vs.NonFiniteError):
+        vs.homography(np.full((4, 2), math.nan), np.zeros((4, 2)))
+    with pytest.raises(vs.InputError):
+        vs.estimate_pose(TAG, image(TRUTH, TAG), method="magic")
