@@ -8,7 +8,9 @@ Prints the median time per call (µs) of:
   features, the task and the law), arrays prepared beforehand;
 * objects: 4 `Feature.point` + `Task.push` + `Servo.compute` (9 calls);
 * loop: `project_points` + `step_points` + `integrate` (a full simulated
-  iteration, as in examples/ibvs_4_points.py).
+  iteration, as in examples/ibvs_4_points.py);
+* getter: `servo.error_norm`, the cost of one trivial call into the
+  extension (the floor of any call).
 """
 import statistics
 import time
@@ -43,6 +45,10 @@ def loop():
     vs.integrate(c_m_o, v, 0.04)
 
 
+def getter():
+    servo.error_norm
+
+
 def median_us(f, calls=2000, batches=51):
     for _ in range(calls):
         f()
@@ -56,5 +62,5 @@ def median_us(f, calls=2000, batches=51):
 
 
 if __name__ == "__main__":
-    for name, f in [("step_points", step_points), ("objects", objects), ("loop", loop)]:
+    for name, f in [("step_points", step_points), ("objects", objects), ("loop", loop), ("getter", getter)]:
         print(f"{name:12s} {median_us(f):7.2f} µs per call (median of 51 batches of 2000)")
