@@ -337,6 +337,88 @@ impl PyFeature {
         )
     }
 
+    /// The raw moment `m_ij` of a planar polygon seen from `c_m_o`
+    /// (Chaumette 2004, "Image moments: a general and useful set of
+    /// features for visual servoing").
+    #[staticmethod]
+    #[pyo3(signature = (c_m_o, vertices, i, j, discrete = false))]
+    fn raw_moment(
+        c_m_o: PyRef<'_, PyPose>,
+        vertices: &Bound<'_, PyAny>,
+        i: usize,
+        j: usize,
+        discrete: bool,
+    ) -> PyResult<Self> {
+        Self::wrap(
+            "raw_moment",
+            f::RawMomentFeature::from_polygon(&c_m_o.0, &polygon(vertices)?, moment_kind(discrete), i, j),
+        )
+    }
+
+    /// The centred moment `μ_ij` of a planar polygon seen from `c_m_o`.
+    #[staticmethod]
+    #[pyo3(signature = (c_m_o, vertices, i, j, discrete = false))]
+    fn centred_moment(
+        c_m_o: PyRef<'_, PyPose>,
+        vertices: &Bound<'_, PyAny>,
+        i: usize,
+        j: usize,
+        discrete: bool,
+    ) -> PyResult<Self> {
+        Self::wrap(
+            "centred_moment",
+            f::CentredMomentFeature::from_polygon(&c_m_o.0, &polygon(vertices)?, moment_kind(discrete), i, j),
+        )
+    }
+
+    /// The normalised moments `(xn, yn, an)` of Tahri & Chaumette 2005,
+    /// normalised by the desired view `cd_m_o`.
+    #[staticmethod]
+    #[pyo3(signature = (c_m_o, cd_m_o, vertices, discrete = false))]
+    fn normalized_moments(
+        c_m_o: PyRef<'_, PyPose>,
+        cd_m_o: PyRef<'_, PyPose>,
+        vertices: &Bound<'_, PyAny>,
+        discrete: bool,
+    ) -> PyResult<Self> {
+        let poly = polygon(vertices)?;
+        let kind = moment_kind(discrete);
+        let norm = f::MomentNormalization::from_desired_polygon(&cd_m_o.0, &poly, kind).map_err(core)?;
+        Self::wrap("normalized_moments", f::NormalizedMomentFeatures::from_polygon(&c_m_o.0, &poly, kind, &norm))
+    }
+
+    /// The moment invariants `(r1, r2)` (Tahri & Chaumette 2005):
+    /// `symmetric=False` for `(P_x, P_y)`, `True` for `(S_x, S_y)`.
+    #[staticmethod]
+    #[pyo3(signature = (c_m_o, vertices, symmetric = false, discrete = false))]
+    fn moment_invariants(
+        c_m_o: PyRef<'_, PyPose>,
+        vertices: &Bound<'_, PyAny>,
+        symmetric: bool,
+        discrete: bool,
+    ) -> PyResult<Self> {
+        let choice = if symmetric { f::InvariantChoice::Symmetric } else { f::InvariantChoice::NonSymmetric };
+        Self::wrap(
+            "moment_invariants",
+            f::MomentInvariantFeatures::from_polygon(&c_m_o.0, &polygon(vertices)?, moment_kind(discrete), choice),
+        )
+    }
+
+    /// A point seen by N rigidly mounted cameras (2N components):
+    /// camera `i` sees the object at `ci_m_c[i] · c_m_o`.
+    #[staticmethod]
+    fn multi_camera_point_from_object(
+        c_m_o: PyRef<'_, PyPose>,
+        ci_m_c: Vec<PyRef<'_, PyPose>>,
+        o_p: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let rig: Vec<Pose> = ci_m_c.iter().map(|p| p.0).collect();
+        Self::wrap(
+            "multi_camera_point",
+            f::MultiCameraPointFeature::from_object_point(&c_m_o.0, &rig, &point3(o_p, "o_p")?),
+        )
+    }
+
     /// The polar signature (Fourier coefficients of the contour radius,
     /// `harmonics` of them, `samples` rays) of a planar polygon.
     #[staticmethod]
