@@ -1,6 +1,7 @@
-//! The numerical interaction-matrix checker for a user's Python feature:
-//! `vservo_core::testing`'s central difference along the six screw axes,
-//! with the feature evaluated by a Python callable.
+//! The numerical interaction-matrix checker for a user's Python feature
+//! (`vservo_core::testing`'s central difference along the six screw axes,
+//! the feature evaluated by a Python callable), and the estimated
+//! interaction matrices: off-line least squares and Broyden's update.
 
 use crate::arrays::{matrix, out_matrix, vector};
 use crate::errors::{Kind, core, err};
@@ -108,4 +109,68 @@ pub fn check_interaction(
     let (_, rows) = matrix(&l_value, Some(k), 6, "L")?;
     let analytic = DMatrix::from_row_slice(k, 6, &rows);
     Ok(PyCheck(InteractionCheck { analytic, numeric }))
+}
+
+/// A (N, c) array as the c x N matrix of its rows as columns.
+fn columns(obj: &Bound<'_, PyAny>, cols: Option<usize>, what: &str) -> PyResult<DMatrix<f64>> {
+    let a: numpy::PyArrayLike2<'_, f64, numpy::AllowTypeChange> =
+        obj.extract().map_err(|_| err(Kind::Shape, format!("{what}: expected a 2-D array (N, …)")))?;
+    let c = a.as_array().ncols();
+    let (_, rows) = matrix(obj, None, cols.unwrap_or(c), what)?;
+    let n = rows.len() / c.max(1);
+    Ok(DMatrix::from_fn(c, n, |i, j| rows[j * c + i]))
+}
+
+/// learn_interaction(s_dots, screws) -> (k, 6)
+///
+/// Off-line least-squares estimate of an interaction matrix from N ≥ 6
+/// measured feature velocities `s_dots` (N, k) under known camera screws
+/// `screws` (N, 6) (seed 000, "direct numerical estimation"):
+/// `L̂ = B A⁺` with the samples as columns of `A` (screws) and `B` (ṡ).
+#[pyfunction]
+pub fn learn_interaction<'py>(
+    py: Python<'py>,
+    s_dots: &Bound<'py, PyAny>,
+    screws: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let b = columns(s_dots, None, "s_dots")?;
+    let a = columns(screws, Some(6), "screws")?;
+    out_matrix(py, &vservo_core::feature::learn_interaction(&a, &b).map_err(core)?)
+}
+
+/// Broyden's on-line update of an estimated interaction matrix (seed 000,
+/// "Other approach: direct numerical estimation"): after each step with screw `v` and
+/// measured `ṡ`, `L̂ ← L̂ + α (ṡ − L̂ v) vᵀ / (vᵀ v)`.
+#[pyclass(name = "BroydenEstimator", module = "vservo")]
+pub struct PyBroyden(vservo_core::feature::BroydenEstimator);
+
+#[pymethods]
+impl PyBroyden {
+    /// BroydenEstimator(L0, alpha): the initial estimate (k, 6) and the
+    /// rate `0 < α ≤ 1`.
+    #[new]
+    fn new(l0: &Bound<'_, PyAny>, alpha: f64) -> PyResult<Self> {
+        let (k, rows) = matrix(l0, None, 6, "L0")?;
+        let m = DMatrix::from_row_slice(k, 6, &rows);
+        Ok(Self(vservo_core::feature::BroydenEstimator::new(m, alpha).map_err(core)?))
+    }
+
+    /// One update with the measured `s_dot` (k,) and the applied screw `v`
+    /// (6,); returns False when the sample is skipped (`‖v‖` too small to
+    /// be informative, or an update that would overflow).
+    fn update(&mut self, s_dot: &Bound<'_, PyAny>, v: &Bound<'_, PyAny>) -> PyResult<bool> {
+        let s = vector(s_dot, "s_dot")?;
+        let k = self.0.matrix().nrows();
+        if s.len() != k {
+            return Err(err(Kind::Shape, format!("s_dot: expected {k} values, got {}", s.len())));
+        }
+        let v = crate::geometry::screw(v, "v")?;
+        Ok(self.0.update(&s, &v))
+    }
+
+    /// The current estimate `L̂` (k, 6).
+    #[getter(L)]
+    fn l<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        out_matrix(py, self.0.matrix())
+    }
 }

@@ -32,6 +32,8 @@ fn _vservo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(features::points_from_object, m)?)?;
     m.add_function(wrap_pyfunction!(checker::check_interaction, m)?)?;
     m.add_class::<checker::PyCheck>()?;
+    m.add_class::<checker::PyBroyden>()?;
+    m.add_function(wrap_pyfunction!(checker::learn_interaction, m)?)?;
     m.add_class::<control::PyTask>()?;
     m.add_class::<control::PyServo>()?;
     m.add_class::<control::PyAxial>()?;

@@ -153,3 +153,26 @@ def test_feature_errors():
         vs.Feature.theta_u(C_M_O, CD_M_O, "nope")
     with pytest.raises(ValueError):
         vs.Feature.area(C_M_O, [[0, 0, 0], [1, 0, 0]])
+
+
+def test_estimated_interaction_learning_and_broyden():
+    f = vs.Feature.point_from_object(C_M_O, [0.1, 0.05, 0])
+    L = f.L()
+    rng = np.random.default_rng(7)
+    screws = rng.normal(size=(12, 6))
+    s_dots = screws @ L.T
+    np.testing.assert_allclose(vs.learn_interaction(s_dots, screws), L, atol=1e-12)
+    with pytest.raises(ValueError):
+        vs.learn_interaction(s_dots[:3], screws[:3])  # N < 6
+    est = vs.BroydenEstimator(np.zeros((2, 6)), 1.0)
+    for v in screws:
+        assert est.update(L @ v, v)
+    # after exciting motions Broyden approaches the true L
+    assert np.abs(est.L - L).max() < np.abs(L).max()
+    v = screws[0]
+    assert est.update(L @ v, v) and np.allclose(est.L @ v, L @ v, atol=1e-12)  # alpha = 1: newest sample exact
+    assert not est.update(L @ v * 0, v * 0)  # a zero screw is skipped
+    with pytest.raises(vs.ShapeError):
+        est.update([1.0], v)
+    with pytest.raises(vs.InputError):
+        vs.BroydenEstimator(np.zeros((2, 6)), 2.0)

@@ -10,6 +10,7 @@ are ``(v, ω)`` in the camera frame (m/s, rad/s). See ``docs/python.md``.
 from . import errors
 from ._vservo import (
     AxialTrajectory,
+    BroydenEstimator,
     Camera,
     DotTracker,
     Feature,
@@ -30,6 +31,7 @@ from ._vservo import (
     hand_eye,
     homography,
     integrate,
+    learn_interaction,
     load_image,
     log_map,
     points_from_object,
@@ -101,10 +103,10 @@ def sweep_arrays(results):
 
 
 __all__ = [
-    "AxialTrajectory", "Camera", "DotTracker", "Feature", "InteractionCheck", "JointLimitAvoidance", "Pose",
+    "AxialTrajectory", "BroydenEstimator", "Camera", "DotTracker", "Feature", "InteractionCheck", "JointLimitAvoidance", "Pose",
     "RunResult", "Scenario", "Servo", "Task", "__version__", "builtin_names", "calibrate_camera",
     "check_interaction", "decompose_homography", "estimate_pose", "exp_map", "hand_eye", "homography",
-    "integrate", "load_image", "log_map", "points_from_object", "project", "project_points",
+    "integrate", "learn_interaction", "load_image", "log_map", "points_from_object", "project", "project_points",
     "ransac_homography", "ransac_pose", "render_dots", "rotation_from_tu", "sweep", "sweep_arrays",
     "trajectory_frame", "errors", "Error", "InputError", "ShapeError", "NonFiniteError", "GeometryError",
     "ControlError", "ScenarioError", "SimulationError", "VisionError", "ImageError", "TrackingError", "CheckError",
