@@ -9,6 +9,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArray
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vservo_image::GrayImage;
+use vservo_image::grid::{ChessboardParams, detect_chessboard as detect};
 use vservo_image::render::{RenderSettings, Renderer, Shape};
 use vservo_image::tracker::{DotMeasurement, DotParams, DotTracker, Polarity};
 
@@ -61,6 +62,62 @@ pub fn render_dots<'py>(
     let mut out = GrayImage::new(width, height).map_err(image)?;
     r.render(&shapes, &camera.0, &c_m_o.0, &mut out).map_err(image)?;
     to_numpy(py, &out)
+}
+
+/// render_chessboard(camera, c_m_o, origin, square, cols, rows, width,
+/// height, dark=20.0, light=230.0, background=230.0, blur_sigma=0.0,
+/// noise_sigma=0.0, seed=0) -> uint8 (height, width)
+///
+/// Renders a chessboard of `cols x rows` squares of side `square` (m) with
+/// its corner at `origin` (2,) on the object plane `Z = 0`, seen from
+/// `c_m_o`; square `(0, 0)` is dark.
+#[pyfunction]
+#[pyo3(signature = (camera, c_m_o, origin, square, cols, rows, width, height, dark = 20.0, light = 230.0, background = 230.0, blur_sigma = 0.0, noise_sigma = 0.0, seed = 0))]
+#[allow(clippy::too_many_arguments)]
+pub fn render_chessboard<'py>(
+    py: Python<'py>,
+    camera: PyCamera,
+    c_m_o: PyRef<'_, PyPose>,
+    origin: (f64, f64),
+    square: f64,
+    cols: u32,
+    rows: u32,
+    width: u32,
+    height: u32,
+    dark: f64,
+    light: f64,
+    background: f64,
+    blur_sigma: f64,
+    noise_sigma: f64,
+    seed: u64,
+) -> PyResult<Bound<'py, PyArray2<u8>>> {
+    let origin = nalgebra::Point2::new(scalar(origin.0, "origin")?, scalar(origin.1, "origin")?);
+    let shapes = [Shape::Chessboard { origin, square, cols, rows, dark, light }];
+    let settings = RenderSettings { background, blur_sigma, noise_sigma, ..RenderSettings::default() };
+    let mut r = Renderer::new(settings, seed).map_err(image)?;
+    let mut out = GrayImage::new(width, height).map_err(image)?;
+    r.render(&shapes, &camera.0, &c_m_o.0, &mut out).map_err(image)?;
+    to_numpy(py, &out)
+}
+
+/// detect_chessboard(image, cols, rows) -> (rows·cols, 2)
+///
+/// The sub-pixel inner corners `(u, v)` of a chessboard with `cols x rows`
+/// inner corners (a board of `(cols+1) x (rows+1)` squares; `cols + rows`
+/// must be odd so that the board's orientation is unambiguous), row-major:
+/// corner `(i, j)` is row `i·cols + j`. `ImageError` when the board is not
+/// found.
+#[pyfunction]
+pub fn detect_chessboard<'py>(
+    py: Python<'py>,
+    image: &Bound<'py, PyAny>,
+    cols: u32,
+    rows: u32,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let img = gray(image)?;
+    let d = detect(&img, &ChessboardParams::new(cols, rows)).map_err(|e| err(Kind::Image, e.to_string()))?;
+    let data: Vec<f64> = d.corners.iter().flat_map(|p| [p.x, p.y]).collect();
+    crate::arrays::out2(py, d.corners.len(), 2, data)
 }
 
 /// load_image(path) -> uint8 (height, width): a PNG or PNM file as grey.

@@ -53,5 +53,7 @@ fn _vservo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<image::PyDotTracker>()?;
     m.add_function(wrap_pyfunction!(image::render_dots, m)?)?;
     m.add_function(wrap_pyfunction!(image::load_image, m)?)?;
+    m.add_function(wrap_pyfunction!(image::render_chessboard, m)?)?;
+    m.add_function(wrap_pyfunction!(image::detect_chessboard, m)?)?;
     Ok(())
 }

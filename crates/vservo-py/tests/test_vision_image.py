@@ -111,3 +111,26 @@ def test_vision_errors():
         vs.homography(np.full((4, 2), math.nan), np.zeros((4, 2)))
     with pytest.raises(vs.InputError):
         vs.estimate_pose(TAG, image(TRUTH, TAG), method="magic")
+
+
+def test_render_and_detect_chessboard_then_calibrate():
+    cam = vs.Camera(800, 800, 320, 240)
+    square = 0.03
+    views = []
+    for tu in ([0.3, 0.0, 0.05], [0.0, 0.35, -0.05], [-0.25, -0.2, 0.1], [0.2, -0.3, 0.0]):
+        c_m_o = vs.Pose([-0.12, -0.09, 0.7], tu)
+        img = vs.render_chessboard(cam, c_m_o, (0.0, 0.0), square, 10, 7, 640, 480)
+        assert img.shape == (480, 640) and img.dtype == np.uint8
+        corners = vs.detect_chessboard(img, 9, 6)  # cols + rows odd: no 180° ambiguity
+        assert corners.shape == (54, 2)
+        inner = np.array([[(j + 1) * square, (i + 1) * square, 0] for i in range(6) for j in range(9)])
+        truth = cam.project(c_m_o.transform(inner))
+        # same set of corners to a tenth of a pixel (the detector picks the board's orientation)
+        d = np.linalg.norm(corners[:, None, :] - truth[None, :, :], axis=2).min(axis=1)
+        assert d.max() < 0.1, d.max()
+        nearest = np.linalg.norm(corners[:, None, :] - truth[None, :, :], axis=2).argmin(axis=1)
+        views.append((inner[nearest, :2], corners))
+    r = vs.calibrate_camera(views, 640, 480, distortion=False)
+    assert abs(r["camera"].px - 800) < 2 and abs(r["camera"].u0 - 320) < 2 and r["rms"] < 0.1
+    with pytest.raises(vs.ImageError):
+        vs.detect_chessboard(np.full((480, 640), 128, dtype=np.uint8), 9, 6)

@@ -26,6 +26,7 @@ from ._vservo import (
     calibrate_camera,
     check_interaction,
     decompose_homography,
+    detect_chessboard,
     estimate_pose,
     exp_map,
     hand_eye,
@@ -39,6 +40,7 @@ from ._vservo import (
     project_points,
     ransac_homography,
     ransac_pose,
+    render_chessboard,
     render_dots,
     rotation_from_tu,
     sweep,
@@ -105,9 +107,9 @@ def sweep_arrays(results):
 __all__ = [
     "AxialTrajectory", "BroydenEstimator", "Camera", "DotTracker", "Feature", "InteractionCheck", "JointLimitAvoidance", "Pose",
     "RunResult", "Scenario", "Servo", "Task", "__version__", "builtin_names", "calibrate_camera",
-    "check_interaction", "decompose_homography", "estimate_pose", "exp_map", "hand_eye", "homography",
+    "check_interaction", "decompose_homography", "detect_chessboard", "estimate_pose", "exp_map", "hand_eye", "homography",
     "integrate", "learn_interaction", "load_image", "log_map", "points_from_object", "project", "project_points",
-    "ransac_homography", "ransac_pose", "render_dots", "rotation_from_tu", "sweep", "sweep_arrays",
+    "ransac_homography", "ransac_pose", "render_chessboard", "render_dots", "rotation_from_tu", "sweep", "sweep_arrays",
     "trajectory_frame", "errors", "Error", "InputError", "ShapeError", "NonFiniteError", "GeometryError",
     "ControlError", "ScenarioError", "SimulationError", "VisionError", "ImageError", "TrackingError", "CheckError",
 ]

@@ -310,4 +310,10 @@ def render_dots(
     camera: Camera, c_m_o: Pose, centers: ArrayLike, radius: float, width: int, height: int,
     grey: float = 20.0, background: float = 230.0, blur_sigma: float = 0.0, noise_sigma: float = 0.0, seed: int = 0,
 ) -> npt.NDArray[np.uint8]: ...
+def render_chessboard(
+    camera: Camera, c_m_o: Pose, origin: Tuple[float, float], square: float, cols: int, rows: int, width: int, height: int,
+    dark: float = 20.0, light: float = 230.0, background: float = 230.0, blur_sigma: float = 0.0, noise_sigma: float = 0.0, seed: int = 0,
+) -> npt.NDArray[np.uint8]: ...
+def detect_chessboard(image: npt.NDArray[np.uint8], cols: int, rows: int) -> F64:
+    """Inner corners (rows*cols, 2) in pixels, row-major."""
 def load_image(path: Union[str, PathLike]) -> npt.NDArray[np.uint8]: ...
