@@ -162,7 +162,7 @@ impl PyScenario {
                 Some(p) => Simulation::with_initial_pose(scenario, &p)?,
                 None => Simulation::new(scenario)?,
             };
-            simulation.run(RunOptions { record, analysis })
+            simulation.run(RunOptions { record, analysis, frames_every: 0 })
         });
         Ok(PyRunResult(result.map_err(sim)?))
     }

@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vservo_core::Pose;
 use vservo_vision::RansacOptions;
-use vservo_vision::calibration::{CalibrationOptions, PlanarView, calibrate_camera};
+use vservo_vision::calibration::{CalibrationOptions, DistortionModel, PlanarView, calibrate_camera};
 use vservo_vision::hand_eye::{HandEyeOptions, HandEyeSetup, hand_eye};
 use vservo_vision::homography::{decompose_homography, homography_dlt, ransac_homography};
 use vservo_vision::pose::{self as vp, RefineOptions};
@@ -164,18 +164,36 @@ pub fn decompose_homography_<'py>(py: Python<'py>, h: &Bound<'py, PyAny>) -> PyR
 ///
 /// Zhang's calibration from ≥ 3 views of a planar grid: `views` is a list
 /// of `(grid_points (N, 2) metres on the grid plane, pixels (N, 2))`.
+/// `distortion`: `"kud"` (the seed's radial model, default; `True` is the
+/// same), `"none"` (`False`), or `"brown"` (`k1, k2, p1, p2`).
 /// Returns `camera` (Camera), `poses` (list of `c_m_o` per view), `rms`
-/// (px), `view_rms` (px per view), `outliers` (view indices), `iterations`.
+/// (px), `view_rms` (px per view), `outliers` (view indices), `iterations`,
+/// and `brown` (`[k1, k2, p1, p2]`, or `None`).
 #[pyfunction]
-#[pyo3(signature = (views, width, height, distortion = true))]
+#[pyo3(signature = (views, width, height, distortion = None))]
 #[pyo3(name = "calibrate_camera")]
 pub fn calibrate_camera_<'py>(
     py: Python<'py>,
     views: Vec<(Bound<'py, PyAny>, Bound<'py, PyAny>)>,
     width: u32,
     height: u32,
-    distortion: bool,
+    distortion: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let distortion = match distortion {
+        None => DistortionModel::Kud,
+        Some(d) => match d.extract::<bool>() {
+            Ok(true) => DistortionModel::Kud,
+            Ok(false) => DistortionModel::None,
+            Err(_) => match d.extract::<String>().as_deref() {
+                Ok("kud") => DistortionModel::Kud,
+                Ok("none") => DistortionModel::None,
+                Ok("brown") => DistortionModel::Brown,
+                _ => {
+                    return Err(err(Kind::Input, "distortion must be \"kud\", \"none\", \"brown\", True or False"));
+                }
+            },
+        },
+    };
     let views = views
         .iter()
         .map(|(o, p)| Ok(PlanarView { object: points2(o, "grid points")?, pixels: points2(p, "pixels")? }))
@@ -189,6 +207,7 @@ pub fn calibrate_camera_<'py>(
     d.set_item("view_rms", out1(py, &c.view_rms))?;
     d.set_item("outliers", c.outliers)?;
     d.set_item("iterations", c.iterations)?;
+    d.set_item("brown", c.brown.map(|b| vec![b.k1, b.k2, b.p1, b.p2]))?;
     Ok(d)
 }
 

@@ -66,6 +66,12 @@ def test_calibration_recovers_the_camera():
     est = r["camera"]
     assert abs(est.px - 810) < 1e-6 and abs(est.v0 - 236) < 1e-6
     assert len(r["poses"]) == 4 and r["rms"] < 1e-6
+    assert r["brown"] is None
+    # the Brown model on distortion-free views: coefficients ≈ 0
+    r = vs.calibrate_camera(views, 640, 480, distortion="brown")
+    assert len(r["brown"]) == 4 and max(abs(k) for k in r["brown"]) < 1e-6
+    with pytest.raises(vs.Error):
+        vs.calibrate_camera(views, 640, 480, distortion="fisheye")
 
 
 def test_hand_eye():
