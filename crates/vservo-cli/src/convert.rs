@@ -117,6 +117,15 @@ fn target_name(k: TargetKind) -> &'static str {
 pub fn summary(s: &Scenario, result: &RunResult) -> Vec<(String, String)> {
     let mut rows = Vec::new();
     rows.push(("stopped because".to_string(), result.message.clone()));
+    if let Some(k) = result.local_minimum_at {
+        rows.push((
+            "local minimum".into(),
+            format!(
+                "run through (run_through_local_minimum): first at iteration {k}, {} iterations in one",
+                result.local_minimum_iterations
+            ),
+        ));
+    }
     if !s.description.is_empty() {
         rows.push(("description".into(), s.description.clone()));
     }

@@ -87,3 +87,26 @@ fn a_discrete_time_unstable_gain_is_an_oscillation() {
     assert!(r.message.contains("λ·dt = 2.040 ≥ 2"), "{}", r.message);
     assert!(r.iterations < 100, "stopped after {} iterations", r.iterations);
 }
+
+/// Issue 10: `run_through_local_minimum = true` keeps iterating where the
+/// run would stop, and records where the local minimum was met.
+#[test]
+fn running_through_a_local_minimum_records_it() {
+    let base = text("ibvs-local-minimum");
+    let stopped = run(&base);
+    assert_eq!(stopped.outcome, Outcome::LocalMinimum);
+    assert_eq!((stopped.local_minimum_at, stopped.local_minimum_iterations), (None, 0));
+    let through = run(&format!("run_through_local_minimum = true\n{base}"));
+    println!(
+        "stopped at {}, ran through to {} ({}), first local minimum at {:?}, {} iterations in one",
+        stopped.iterations,
+        through.iterations,
+        through.outcome,
+        through.local_minimum_at,
+        through.local_minimum_iterations
+    );
+    assert_ne!(through.outcome, Outcome::LocalMinimum);
+    assert!(through.iterations > stopped.iterations);
+    assert_eq!(through.local_minimum_at, Some(stopped.iterations - 1));
+    assert!(through.local_minimum_iterations >= 1);
+}

@@ -172,6 +172,11 @@ pub struct RunResult {
     pub message: String,
     /// Every row, when [`RunOptions::record`] was set.
     pub recording: Option<Recording>,
+    /// With `run_through_local_minimum`: the first iteration found in a
+    /// local minimum (`L̂⁺e ≈ 0`, `e ≠ 0`), if any.
+    pub local_minimum_at: Option<usize>,
+    /// With `run_through_local_minimum`: how many iterations were in one.
+    pub local_minimum_iterations: usize,
     /// The frames [`RunOptions::frames_every`] asked for (camera in the
     /// loop), in order; the last is the last frame rendered.
     pub frames: Vec<Frame>,
@@ -350,7 +355,9 @@ impl Simulation {
                 });
             }
         }
-        let mut result = self.run_loop(options, &mut frames)?;
+        let mut minima = (None, 0);
+        let mut result = self.run_loop(options, &mut frames, &mut minima)?;
+        (result.local_minimum_at, result.local_minimum_iterations) = minima;
         if options.frames_every > 0
             && let Some(cl) = &self.camera
             && frames.last().is_none_or(|f| f.iteration != cl.iteration())
@@ -361,7 +368,13 @@ impl Simulation {
         Ok(result)
     }
 
-    fn run_loop(&mut self, options: RunOptions, frames: &mut Vec<Frame>) -> Result<RunResult, SimError> {
+    fn run_loop(
+        &mut self,
+        options: RunOptions,
+        frames: &mut Vec<Frame>,
+        minima: &mut (Option<usize>, usize),
+    ) -> Result<RunResult, SimError> {
+        let through = self.scenario.run_through_local_minimum;
         let dt = self.scenario.dt;
         let free = self.robot.mounting() == Mounting::FreeCamera;
         let (joints, inputs) = if free { (0, 0) } else { (self.robot.joint_positions().len(), self.robot.dof()) };
@@ -387,6 +400,8 @@ impl Simulation {
                     final_c_m_o: c_m_o,
                     message,
                     recording,
+                    local_minimum_at: None,
+                    local_minimum_iterations: 0,
                     frames: Vec::new(),
                 };
             // 1. Tracked points in the image.
@@ -533,12 +548,16 @@ impl Simulation {
                 });
             }
             // 6. Stop tests.
+            if local_minimum && through {
+                minima.0.get_or_insert(k);
+                minima.1 += 1;
+            }
             let outcome = if e_norm < self.scenario.stop_error {
                 Some((
                     Outcome::Converged,
                     format!("‖e‖ = {e_norm:.3e} < {:.1e} at iteration {k}", self.scenario.stop_error),
                 ))
-            } else if local_minimum {
+            } else if local_minimum && !through {
                 Some((
                     Outcome::LocalMinimum,
                     format!("‖e‖ = {e_norm:.3e} but L̂⁺e ≈ 0 (rank {rank}, velocity {:.2e}) at iteration {k}", v.norm()),
@@ -575,6 +594,8 @@ impl Simulation {
                     final_c_m_o: c_m_o,
                     message,
                     recording,
+                    local_minimum_at: None,
+                    local_minimum_iterations: 0,
                     frames: Vec::new(),
                 });
             }
@@ -590,6 +611,8 @@ impl Simulation {
             final_c_m_o: c_m_o,
             message: format!("{} iterations, ‖e‖ = {last_error:.3e}", self.scenario.max_iterations),
             recording,
+            local_minimum_at: None,
+            local_minimum_iterations: 0,
             frames: Vec::new(),
         })
     }

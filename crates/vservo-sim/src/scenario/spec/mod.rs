@@ -32,6 +32,11 @@ pub struct Scenario {
     pub max_iterations: usize,
     /// Convergence: stop when `‖e‖` falls below this value.
     pub stop_error: f64,
+    /// Keep iterating through a local minimum (`L̂⁺e ≈ 0` with `e ≠ 0`)
+    /// instead of stopping there; the run records the first iteration and
+    /// the number of iterations in one (default false).
+    #[serde(default, skip_serializing_if = "is_false")]
+    pub run_through_local_minimum: bool,
     /// Divergence: stop when `‖e‖` exceeds this value (default 1e3).
     #[serde(default = "default_divergence", skip_serializing_if = "is_default_divergence")]
     pub divergence_error: f64,
@@ -74,6 +79,10 @@ pub struct Scenario {
     /// Monte Carlo sampling of initial poses for `vservo sweep`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sweep: Option<SweepSpec>,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 fn default_divergence() -> f64 {
