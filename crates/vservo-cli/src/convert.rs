@@ -117,6 +117,15 @@ fn target_name(k: TargetKind) -> &'static str {
 pub fn summary(s: &Scenario, result: &RunResult) -> Vec<(String, String)> {
     let mut rows = Vec::new();
     rows.push(("stopped because".to_string(), result.message.clone()));
+    if let Some(s) = result.singular_start {
+        rows.push((
+            "start".into(),
+            format!(
+                "singular configuration (singularity measure {:.2e} < threshold {:.2e}): one direction of motion is lost at the start",
+                s.measure, s.threshold
+            ),
+        ));
+    }
     if let Some(k) = result.local_minimum_at {
         rows.push((
             "local minimum".into(),

@@ -110,3 +110,20 @@ fn running_through_a_local_minimum_records_it() {
     assert_eq!(through.local_minimum_at, Some(stopped.iterations - 1));
     assert!(through.local_minimum_iterations >= 1);
 }
+
+/// Issue 10: a singular start (a UR5e at all-zero joints: the arm
+/// stretched out, elbow singularity) is reported as such.
+#[test]
+fn a_singular_start_is_reported() {
+    let base = text("arm-eye-in-hand");
+    let regular = run(&base);
+    assert!(regular.singular_start.is_none(), "{:?}", regular.singular_start);
+    let zeros =
+        base.replace("q0_deg = [0.0, -100.0, 100.0, -90.0, -90.0, 0.0]", "q0_deg = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]");
+    assert_ne!(zeros, base);
+    let r = run(&zeros);
+    let s = r.singular_start.expect("a singular start");
+    println!("{}: {} (measure {:.2e}, threshold {:.2e})", r.outcome, r.message, s.measure, s.threshold);
+    assert!(s.measure < s.threshold);
+    assert!(r.message.contains("started at a singular configuration"), "{}", r.message);
+}

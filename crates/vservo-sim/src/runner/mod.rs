@@ -177,6 +177,11 @@ pub struct RunResult {
     pub local_minimum_at: Option<usize>,
     /// With `run_through_local_minimum`: how many iterations were in one.
     pub local_minimum_iterations: usize,
+    /// The robot started at a singular configuration (its singularity
+    /// measure, below the robot's threshold: for an arm the manipulability
+    /// `√det(J Jᵀ)`); `None` for a regular start. The run goes on (the
+    /// pseudo-inverse drops the lost direction), and the report says so.
+    pub singular_start: Option<crate::robot::Singularity>,
     /// The frames [`RunOptions::frames_every`] asked for (camera in the
     /// loop), in order; the last is the last frame rendered.
     pub frames: Vec<Frame>,
@@ -355,9 +360,17 @@ impl Simulation {
                 });
             }
         }
+        let start = self.robot.singularity();
         let mut minima = (None, 0);
         let mut result = self.run_loop(options, &mut frames, &mut minima)?;
         (result.local_minimum_at, result.local_minimum_iterations) = minima;
+        if start.is_singular() {
+            result.singular_start = Some(start);
+            result.message.push_str(&format!(
+                " (started at a singular configuration: measure {:.2e} < {:.2e})",
+                start.measure, start.threshold
+            ));
+        }
         if options.frames_every > 0
             && let Some(cl) = &self.camera
             && frames.last().is_none_or(|f| f.iteration != cl.iteration())
@@ -402,6 +415,7 @@ impl Simulation {
                     recording,
                     local_minimum_at: None,
                     local_minimum_iterations: 0,
+                    singular_start: None,
                     frames: Vec::new(),
                 };
             // 1. Tracked points in the image.
@@ -596,6 +610,7 @@ impl Simulation {
                     recording,
                     local_minimum_at: None,
                     local_minimum_iterations: 0,
+                    singular_start: None,
                     frames: Vec::new(),
                 });
             }
@@ -613,6 +628,7 @@ impl Simulation {
             recording,
             local_minimum_at: None,
             local_minimum_iterations: 0,
+            singular_start: None,
             frames: Vec::new(),
         })
     }
