@@ -95,8 +95,8 @@ impl FeatureSource for Centre {
 fn translation_only() -> Scenario {
     let text = builtin::get("ibvs-4-points").map(|b| b.text).unwrap_or_default();
     let mut s = Scenario::from_toml(text, "ibvs-4-points").expect("built-in");
-    s.initial.tu_deg = [0.0; 3];
-    s.initial.t = [0.08, -0.05, 0.9];
+    s.initial.tu_deg = Some([0.0; 3]);
+    s.initial.t = Some([0.08, -0.05, 0.9]);
     s
 }
 

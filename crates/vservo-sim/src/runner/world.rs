@@ -186,7 +186,7 @@ pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose)
 
 /// A pose from its scenario form.
 pub fn scenario_pose(p: &scenario::PoseSpec) -> Pose {
-    Pose::from_translation_tu_deg(p.t, p.tu_deg)
+    crate::scenario::validate_pose(p)
 }
 
 /// The motion of target `t` whose initial pose is `f_m_o`.

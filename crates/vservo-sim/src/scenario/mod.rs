@@ -19,7 +19,7 @@ mod validate;
 mod warnings;
 
 pub use validate::{accepted_targets, component_names};
-pub(crate) use validate::{plane_normal, uses_pose};
+pub(crate) use validate::{plane_normal, pose as validate_pose, uses_pose};
 
 pub use error::ScenarioError;
 pub use spec::*;

@@ -9,12 +9,14 @@ mod feature;
 mod image;
 mod pose;
 mod target;
+mod transform;
 
 pub use control::*;
 pub use feature::*;
 pub use image::*;
 pub use pose::*;
 pub use target::*;
+pub use transform::*;
 
 /// A whole experiment: camera, robot, targets, features, initial and
 /// desired configuration, control options, noise and stop criteria.
@@ -91,16 +93,6 @@ fn default_divergence() -> f64 {
 
 fn is_default_divergence(x: &f64) -> bool {
     *x == default_divergence()
-}
-
-/// A pose as translation (m) and θu (degrees).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(deny_unknown_fields)]
-pub struct PoseSpec {
-    /// Translation (m).
-    pub t: [f64; 3],
-    /// θu rotation vector (degrees).
-    pub tu_deg: [f64; 3],
 }
 
 /// Camera projection model.
@@ -231,6 +223,15 @@ pub struct DesiredSpec {
     /// Desired θu (°) of `cd_m_o`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tu_deg: Option<[f64; 3]>,
+    /// Desired rotation as roll, pitch, yaw (°), instead of `tu_deg`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rpy_deg: Option<[f64; 3]>,
+    /// Desired rotation as a unit quaternion `[w, x, y, z]`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub quaternion: Option<[f64; 4]>,
+    /// The whole desired pose as a 4x4 homogeneous matrix (row by row).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub matrix: Option<[[f64; 4]; 4]>,
     /// Desired feature values `s*`, one per (selected) component, in task
     /// order; `L*` is then unavailable.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -37,18 +37,19 @@ pub(super) fn finite(key: &str, xs: &[f64]) -> Check {
     if xs.iter().all(|x| x.is_finite()) { Ok(()) } else { Err(issue(key, "must hold finite numbers")) }
 }
 
-/// The pose a [`PoseSpec`] describes.
+/// The pose a (validated) [`PoseSpec`] describes.
 pub fn pose(p: &PoseSpec) -> Pose {
-    Pose::from_translation_tu_deg(p.t, p.tu_deg)
+    p.to_pose().unwrap_or_else(|_| Pose::identity())
 }
 
-/// The desired pose `cd_m_o`, when given.
+/// The desired pose `cd_m_o`, when given (and valid).
 pub fn desired_pose(d: &DesiredSpec) -> Option<Pose> {
-    match (d.t, d.tu_deg) {
-        (Some(t), tu) => Some(Pose::from_translation_tu_deg(t, tu.unwrap_or([0.0; 3]))),
-        (None, Some(tu)) => Some(Pose::from_translation_tu_deg([0.0; 3], tu)),
-        (None, None) => None,
-    }
+    pose_from(d.t, d.tu_deg, d.rpy_deg, d.quaternion, d.matrix).ok().flatten()
+}
+
+/// Checks a pose table at `key` (`initial`, `target[1].pose`...).
+pub(super) fn check_pose_spec(key: &str, p: &PoseSpec) -> Check {
+    p.to_pose().map(|_| ()).map_err(|(k, m)| issue(format!("{key}.{k}"), m))
 }
 
 pub(super) fn kind_name<T: serde::Serialize>(k: &T) -> String {
@@ -92,8 +93,7 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
         return Err(issue("camera.xi", "is only used with model = \"unified\""));
     }
     check_robot(&s.robot)?;
-    finite("initial.t", &s.initial.t)?;
-    finite("initial.tu_deg", &s.initial.tu_deg)?;
+    check_pose_spec("initial", &s.initial)?;
     if s.targets.is_empty() {
         return Err(issue("target", "the scenario needs at least one [[target]]"));
     }
@@ -127,12 +127,7 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
         }
     }
     let d = &s.desired;
-    if let Some(t) = d.t {
-        finite("desired.t", &t)?;
-    }
-    if let Some(tu) = d.tu_deg {
-        finite("desired.tu_deg", &tu)?;
-    }
+    pose_from(d.t, d.tu_deg, d.rpy_deg, d.quaternion, d.matrix).map_err(|(k, m)| issue(format!("desired.{k}"), m))?;
     let cd_m_o = desired_pose(d);
     match (&cd_m_o, &d.values) {
         (None, None) => {

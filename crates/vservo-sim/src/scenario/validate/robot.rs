@@ -63,7 +63,7 @@ pub(super) fn check_robot(r: &RobotSpec) -> Check {
             }
             if let Some(p) = extra {
                 let k = if matches!(r, RobotSpec::Arm { .. }) { "robot.e_m_c" } else { "robot.e_m_o" };
-                finite(k, &[p.t, p.tu_deg].concat())?;
+                super::check_pose_spec(k, p)?;
             }
         }
         RobotSpec::Unicycle { pan0_deg, max_speed } => {

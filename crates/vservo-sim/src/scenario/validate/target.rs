@@ -70,7 +70,7 @@ pub(super) fn check_target(i: usize, t: &TargetSpec) -> Check {
     let key = |k: &str| format!("target[{i}].{k}");
     check_shape(i, &t.shape)?;
     if let Some(p) = &t.pose {
-        finite(&key("pose"), &[p.t, p.tu_deg].concat())?;
+        super::check_pose_spec(&key("pose"), p)?;
     }
     if let Some(m) = &t.motion {
         match m {
