@@ -3,15 +3,15 @@
 
 pub use super::servo_config::{ServoBuilder, ServoConfig};
 use super::{
-    InverseMethod, JacobiSvd, SecondaryTask, TargetMotion, TargetMotionFilter, Task,
+    InteractionChoice, InverseMethod, JacobiSvd, Mounting, SecondaryTask, TargetMotion, TargetMotionFilter, Task,
     command::{apply_secondary, finish_command},
     continuity::Transition,
     interaction::{empty_task, ensure_capacity, write_l_hat},
     mounting::ControlMap,
-    normal::{MAX_COLS, MAX_ROWS, NormalEquations},
+    normal::{MAX_COLS, NormalEquations},
 };
 use crate::{Error, Result, Screw};
-use nalgebra::{DMatrix, DMatrixView, Dim, Matrix, Matrix6, RawStorage};
+use nalgebra::{DMatrix, Dim, Dyn, Matrix, Matrix6, MatrixView, RawStorage};
 use std::cell::{OnceCell, RefCell};
 
 /// What one control iteration computed, with the diagnostics the seed's
@@ -35,15 +35,13 @@ pub struct ServoOutput {
 
 /// The singular values and condition number of an iteration that took the
 /// fast path (normal equations): computed only when a caller asks, by a
-/// warm-started [`JacobiSvd`] of the retained `Ĵ`.
+/// warm-started [`JacobiSvd`] of the retained `Ĵ`. The servo solves in this
+/// [`NormalEquations`] directly, so `Ĵ` is not copied.
 #[derive(Debug, Clone, Default)]
 struct Deferred {
     /// True when this iteration took the fast path.
     active: bool,
-    rows: usize,
-    cols: usize,
-    /// `Ĵ`, column-major `rows x cols`.
-    j: Vec<f64>,
+    normal: NormalEquations,
     svd: RefCell<JacobiSvd>,
     values: OnceCell<Diagnostics>,
 }
@@ -56,16 +54,9 @@ struct Diagnostics {
 }
 
 impl Deferred {
-    /// Takes `Ĵ` of the fast path (no allocation once `j` has reached
-    /// `MAX_ROWS x MAX_COLS`).
-    fn set(&mut self, normal: &NormalEquations) {
-        let (j, k, n) = normal.matrix();
-        if self.j.len() < MAX_ROWS * MAX_COLS {
-            self.j.resize(MAX_ROWS * MAX_COLS, 0.0);
-        }
-        self.j[..j.len()].copy_from_slice(j);
-        self.rows = k;
-        self.cols = n;
+    /// Marks the factored `normal` as this iteration's (diagnostics not yet
+    /// computed).
+    fn activate(&mut self) {
         self.active = true;
         self.values.take();
     }
@@ -75,8 +66,15 @@ impl Deferred {
     }
 
     fn compute(&self) -> Diagnostics {
-        let (k, n) = (self.rows, self.cols);
-        let view = DMatrixView::from_slice(&self.j[..k * n], k, n);
+        let (rows, k, n) = self.normal.matrix();
+        // The row-major rows seen as a `k x n` matrix (row stride MAX_COLS).
+        let view = MatrixView::<f64, Dyn, Dyn, Dyn, Dyn>::from_slice_with_strides_generic(
+            rows.as_flattened(),
+            Dyn(k),
+            Dyn(n),
+            Dyn(MAX_COLS),
+            Dyn(1),
+        );
         let mut svd = self.svd.borrow_mut();
         let mut out = Diagnostics { singular_values: [f64::NAN; MAX_COLS], len: n, condition_number: f64::NAN };
         // `Ĵ` is finite and of full rank (checked by the fast path), so the
@@ -182,7 +180,6 @@ pub struct Servo {
     config: ServoConfig,
     map: ControlMap,
     svd: JacobiSvd,
-    normal: NormalEquations,
     fast_path_enabled: bool,
     l_hat: DMatrix<f64>,
     j: DMatrix<f64>,
@@ -224,7 +221,6 @@ impl Servo {
             map: ControlMap::new(config.mounting),
             transition: Transition::new(config.continuity, config.period.unwrap_or(0.0)),
             svd: JacobiSvd::with_capacity(8, 6),
-            normal: NormalEquations::default(),
             fast_path_enabled: true,
             l_hat: DMatrix::zeros(8, 6),
             j: DMatrix::zeros(8, 6),
@@ -348,6 +344,15 @@ impl Servo {
         self.iterate(task, Some(secondary))
     }
 
+    /// Fills the dynamic `L̂` and `Ĵ = L̂ M` (`k x 6`, `k x n`).
+    fn fill_dense(&mut self, task: &Task, k: usize, n: usize) -> Result<()> {
+        ensure_capacity(&mut self.l_hat, k, 6);
+        ensure_capacity(&mut self.j, k, n);
+        write_l_hat(task, self.config.interaction, self.l_hat.view_mut((0, 0), (k, 6)))?;
+        self.map.jacobian(self.l_hat.view((0, 0), (k, 6)), self.j.view_mut((0, 0), (k, n)));
+        Ok(())
+    }
+
     fn iterate(&mut self, task: &Task, secondary: Option<&dyn SecondaryTask>) -> Result<&ServoOutput> {
         let k = task.dim();
         if k == 0 {
@@ -356,21 +361,36 @@ impl Servo {
         let n = self.map.dim()?;
         let e = task.error();
         crate::error::ensure_finite("task error", e)?;
-        ensure_capacity(&mut self.l_hat, k, 6);
-        ensure_capacity(&mut self.j, k, n);
-        write_l_hat(task, self.config.interaction, self.l_hat.view_mut((0, 0), (k, 6)))?;
-        self.map.jacobian(self.l_hat.view((0, 0), (k, 6)), self.j.view_mut((0, 0), (k, n)));
         let inverse = self.config.inverse;
         let threshold = inverse.rank_threshold();
-        let fast = self.fast_path_enabled
+        let choice = self.config.interaction;
+        let eligible = self.fast_path_enabled
             && matches!(inverse, InverseMethod::PseudoInverse { .. })
             && secondary.is_none()
             && self.filter.is_none()
-            && {
+            && NormalEquations::fits(k, n);
+        // A free camera with L̂ from the task's own matrices: Ĵ = L̂ is read
+        // straight from the task's columns into the fast path's buffer; the
+        // dynamic L̂ and Ĵ are filled only if the SVD path is needed.
+        let direct = eligible
+            && self.map.mounting == Mounting::FreeCamera
+            && matches!(choice, InteractionChoice::Current | InteractionChoice::Desired | InteractionChoice::Mean);
+        let mut dense = false;
+        if direct {
+            load_direct(&mut self.output.deferred.normal, task, choice)?;
+        } else {
+            self.fill_dense(task, k, n)?;
+            dense = true;
+            if eligible {
                 let j = &self.j;
-                self.normal.factor(k, n, threshold, |r, c| j[(r, c)])
-            };
+                self.output.deferred.normal.load(k, n, |r, c| j[(r, c)]);
+            }
+        }
+        let fast = eligible && self.output.deferred.normal.factor(threshold);
         if !fast {
+            if !dense {
+                self.fill_dense(task, k, n)?;
+            }
             self.svd.compute(&self.j.view((0, 0), (k, n)))?;
         }
         for b in [&mut self.u1, &mut self.uff, &mut self.u, &mut self.g, &mut self.dg] {
@@ -454,14 +474,14 @@ impl Servo {
 
         // Primary law.
         if fast {
-            self.normal.solve(e, &mut self.u1);
+            self.output.deferred.normal.solve(e, &mut self.u1);
         } else {
             self.svd.solve(inverse, e, &mut self.u1);
         }
         let x = self.u1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let lambda = self.config.gain.value(x);
         if has_rate && fast {
-            self.normal.solve(&self.rate[..k], &mut self.uff);
+            self.output.deferred.normal.solve(&self.rate[..k], &mut self.uff);
         } else if has_rate {
             self.svd.solve(inverse, &self.rate[..k], &mut self.uff);
         } else {
@@ -500,8 +520,11 @@ impl Servo {
         self.prev_dim = Some(k);
 
         let error_norm = task.error_norm();
-        let range_fraction =
-            if fast { self.normal.range_fraction(e, &self.u1) } else { self.svd.range_fraction(threshold, e) };
+        let range_fraction = if fast {
+            self.output.deferred.normal.range_fraction(e, &self.u1)
+        } else {
+            self.svd.range_fraction(threshold, e)
+        };
         let out = &mut self.output;
         if out.command.len() != n {
             out.command.resize(n, 0.0);
@@ -512,7 +535,7 @@ impl Servo {
         out.error_norm = error_norm;
         if fast {
             out.rank = n;
-            out.deferred.set(&self.normal);
+            out.deferred.activate();
         } else {
             out.deferred.active = false;
             out.rank = self.svd.rank(threshold);
@@ -531,6 +554,28 @@ impl Servo {
         out.secondary_cost = secondary_cost;
         Ok(&self.output)
     }
+}
+
+/// Loads `Ĵ = L̂` of a free camera (`k x 6`) into the fast path's buffer
+/// from the task's column-major `L_s` and `L_s*`: the same entries (and,
+/// for `Mean`, the same `½ (L_s + L_s*)`) as
+/// [`write_l_hat`](super::interaction::write_l_hat), with its errors.
+fn load_direct(normal: &mut NormalEquations, task: &Task, choice: InteractionChoice) -> Result<()> {
+    let k = task.dim();
+    if choice != InteractionChoice::Current && !task.has_desired_interaction() {
+        return Err(Error::DesiredInteractionUnknown);
+    }
+    let rows = normal.rows_mut(k, 6);
+    for c in 0..6 {
+        let l = task.interaction_column(c);
+        let ls = task.desired_interaction_column(c);
+        match choice {
+            InteractionChoice::Current => rows.iter_mut().zip(l).for_each(|(row, x)| row[c] = *x),
+            InteractionChoice::Desired => rows.iter_mut().zip(ls).for_each(|(row, x)| row[c] = *x),
+            _ => rows.iter_mut().zip(l.iter().zip(ls)).for_each(|(row, (x, y))| row[c] = 0.5 * (x + y)),
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -172,6 +172,14 @@ impl Task {
                 got: desired.dim(),
             });
         }
+        if selection.count(d) == d {
+            // Every component: written straight into the task's rows.
+            let start = self.rows;
+            self.reserve(start + d);
+            desired.value(&mut self.s_star[start..start + d]);
+            desired.interaction(rows_mut(&mut self.l_star, start, d));
+            return self.push_rows(current, true);
+        }
         self.reserve_scratch(d);
         desired.value(&mut self.sc_desired[..d]);
         desired.interaction(rows_mut(&mut self.sc_l_star, 0, d));
@@ -193,9 +201,56 @@ impl Task {
         if desired.len() != d {
             return Err(Error::DimensionMismatch { what: "desired values", expected: d, got: desired.len() });
         }
+        if selection.count(d) == d {
+            let start = self.rows;
+            self.reserve(start + d);
+            self.s_star[start..start + d].copy_from_slice(desired);
+            return self.push_rows(current, false);
+        }
         self.reserve_scratch(d);
         self.sc_desired[..d].copy_from_slice(desired);
         self.push_scratch(current, selection, false)
+    }
+
+    /// [`push_scratch`](Self::push_scratch) for a selection of every
+    /// component, without the scratch copies: `s*` (and `L_s*` when
+    /// `with_l_star`) are already in rows `k..k + d` of the task, past its
+    /// visible end; the rows become visible only once checked finite, so an
+    /// error leaves the task as before the call.
+    fn push_rows<F>(&mut self, current: &F, with_l_star: bool) -> Result<()>
+    where
+        F: VisualFeature + ?Sized,
+    {
+        let d = current.dim();
+        let (start, end) = (self.rows, self.rows + d);
+        current.value(&mut self.s[start..end]);
+        current.error(&self.s_star[start..end], &mut self.e[start..end]);
+        current.interaction(rows_mut(&mut self.l, start, d));
+        let cap = self.l.nrows();
+        if !with_l_star {
+            for c in 0..6 {
+                self.l_star.as_mut_slice()[c * cap + start..c * cap + end].fill(0.0);
+            }
+        }
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let ok = finite(&self.s[start..end])
+            && finite(&self.s_star[start..end])
+            && finite(&self.e[start..end])
+            && (0..6).all(|c| finite(&self.l.as_slice()[c * cap + start..c * cap + end]))
+            && (!with_l_star || (0..6).all(|c| finite(&self.l_star.as_slice()[c * cap + start..c * cap + end])));
+        if !ok {
+            return Err(Error::NonFinite { what: "feature value, error or interaction matrix" });
+        }
+        let names = current.component_names();
+        for (i, r) in (start..end).enumerate() {
+            self.angle[r] = current.is_angle(i);
+            self.names[r] = names.get(i).copied().unwrap_or("");
+            self.labels[r] = current.component_name(i);
+        }
+        self.rows = end;
+        self.supplied = false;
+        self.entries.push(TaskEntry { start, len: d, has_desired_interaction: with_l_star });
+        Ok(())
     }
 
     fn push_scratch<F>(&mut self, current: &F, selection: Selection, with_l_star: bool) -> Result<()>
@@ -301,6 +356,22 @@ impl Task {
     /// The current interaction matrix `L_s` (`k x 6`).
     pub fn interaction(&self) -> DMatrixView<'_, f64> {
         self.l.view((0, 0), (self.rows, 6))
+    }
+
+    /// Column `c` of `L_s` (`k` entries), a slice of the column-major
+    /// buffer.
+    #[inline]
+    pub(crate) fn interaction_column(&self, c: usize) -> &[f64] {
+        let cap = self.l.nrows();
+        &self.l.as_slice()[c * cap..c * cap + self.rows]
+    }
+
+    /// Column `c` of the stored `L_s*` (`k` entries; zero rows where it is
+    /// unknown, see [`has_desired_interaction`](Self::has_desired_interaction)).
+    #[inline]
+    pub(crate) fn desired_interaction_column(&self, c: usize) -> &[f64] {
+        let cap = self.l_star.nrows();
+        &self.l_star.as_slice()[c * cap..c * cap + self.rows]
     }
 
     /// True when `L_s*` is known for every row.

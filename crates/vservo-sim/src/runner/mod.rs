@@ -359,7 +359,8 @@ impl Simulation {
             let e_norm = out.error_norm();
             let v = *out.velocity();
             let local_minimum = out.local_minimum();
-            let condition = out.condition_number();
+            // Only the recording reads it (on the fast path it costs an SVD).
+            let condition = if recording.is_some() { out.condition_number() } else { f64::NAN };
             let rank = out.rank();
             let secondary_cost = out.secondary_cost();
             last_error = e_norm;

@@ -110,6 +110,15 @@ pub(super) struct Sample<'a> {
     pub pixels: &'a [Option<[f64; 2]>],
 }
 
+/// Appends `len` values to `dst`: those of `src`, cut or padded with NaN
+/// (one block copy when the sizes agree, as they do on every row of a run
+/// whose task keeps its size).
+fn append_padded(dst: &mut Vec<f64>, src: &[f64], len: usize) {
+    let copied = src.len().min(len);
+    dst.extend_from_slice(&src[..copied]);
+    dst.resize(dst.len() + (len - copied), f64::NAN);
+}
+
 impl Recording {
     /// An empty recording for at most `max_iterations` rows of a robot with
     /// `joints` configuration variables and `inputs` velocity inputs
@@ -199,12 +208,15 @@ impl Recording {
             self.e.reserve(cap * self.names.len());
         }
         let k = self.task_dim();
-        for (dst, src) in [(&mut self.s, task.values()), (&mut self.e, task.error())] {
-            dst.extend((0..k).map(|i| src.get(i).copied().unwrap_or(f64::NAN)));
-        }
         let (m, n) = (self.joints, self.inputs);
-        self.q.extend((0..m).map(|i| q.get(i).copied().unwrap_or(f64::NAN)));
-        self.q_dot.extend((0..n).map(|i| q_dot.get(i).copied().unwrap_or(f64::NAN)));
+        for (dst, src, len) in [
+            (&mut self.s, task.values(), k),
+            (&mut self.e, task.error(), k),
+            (&mut self.q, q, m),
+            (&mut self.q_dot, q_dot, n),
+        ] {
+            append_padded(dst, src, len);
+        }
         for (point, p) in pixels.iter().enumerate() {
             if let Some([u, v]) = p {
                 self.image_points.push(ImagePointRecord { iter: row.iter, point, u: *u, v: *v });
