@@ -6,9 +6,10 @@
 mod control_common;
 
 use control_common::*;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, Matrix6};
 use vservo_core::{
-    control::{InteractionChoice, JacobiSvd, Selection, Servo, Task},
+    Error,
+    control::{InteractionChoice, JacobiSvd, Mounting, Selection, Servo, Task},
     feature::PointFeature,
     testing::{Lcg, random_points_in_front, random_pose_facing},
 };
@@ -124,4 +125,46 @@ fn warm_start_matches_cold_start() {
     }
     assert!(warm_sweeps < cold_sweeps, "warm {warm_sweeps} sweeps, cold {cold_sweeps}");
     println!("sweeps over 100 matrices: warm {warm_sweeps}, cold {cold_sweeps}");
+}
+
+/// The fast path reads `Ĵ = L̂` straight from the task for a free camera
+/// (`Current`, `Desired`, `Mean`) and through the dense `Ĵ = L̂ M` for a
+/// robot (6 and 5 joints): every case takes it and equals the SVD path to
+/// 1e-12; a task without `L*` gives the SVD path's error.
+#[test]
+fn every_loading_of_the_fast_path_equals_the_svd_path() {
+    let mut task = Task::with_capacity(8);
+    four_points(&mut task, &general_pose(), &desired_pose()).expect("visible");
+    let check = |fast: &mut Servo, slow: &mut Servo, what: &str| {
+        slow.set_fast_path(false);
+        let a = fast.compute(&task).expect("ok").clone();
+        let b = slow.compute(&task).expect("ok").clone();
+        assert!(a.fast_path() && !b.fast_path(), "{what}");
+        let err = rel(a.command(), b.command());
+        assert!(err < 1e-12, "{what}: command differs by {err:e}");
+        assert!((a.condition_number() / b.condition_number() - 1.0).abs() < 1e-12, "{what}");
+        assert!((a.range_fraction() - b.range_fraction()).abs() < 1e-12, "{what}");
+    };
+    for choice in [InteractionChoice::Current, InteractionChoice::Desired, InteractionChoice::Mean] {
+        let build = || Servo::builder().interaction(choice).lambda(0.5).build().expect("valid");
+        check(&mut build(), &mut build(), &format!("{choice:?}"));
+    }
+    for joints in [6, 5] {
+        let jacobian = DMatrix::from_fn(6, joints, |r, c| if r == c { 1.0 } else { 0.1 * (r as f64 - c as f64) });
+        let build = || {
+            let mut s = Servo::builder().mounting(Mounting::EyeInHand).lambda(0.5).build().expect("valid");
+            s.set_robot_jacobian(&Matrix6::identity(), &jacobian).expect("valid");
+            s
+        };
+        check(&mut build(), &mut build(), &format!("eye-in-hand, {joints} joints"));
+    }
+    let mut values_only = Task::with_capacity(8);
+    for i in 0..4 {
+        let s = PointFeature::new(0.1 * i as f64, -0.05 * i as f64 + 0.02, 1.0).expect("valid");
+        values_only.push_values(&s, &[0.0, 0.0], Selection::all()).expect("finite");
+    }
+    for choice in [InteractionChoice::Desired, InteractionChoice::Mean] {
+        let mut servo = Servo::builder().interaction(choice).build().expect("valid");
+        assert_eq!(servo.compute(&values_only).err(), Some(Error::DesiredInteractionUnknown));
+    }
 }

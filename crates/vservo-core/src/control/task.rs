@@ -117,10 +117,15 @@ impl Task {
         t
     }
 
+    #[inline]
     fn reserve(&mut self, rows: usize) {
-        if self.s.len() >= rows {
-            return;
+        if self.s.len() < rows {
+            self.grow(rows);
         }
+    }
+
+    #[cold]
+    fn grow(&mut self, rows: usize) {
         let cap = rows.max(2 * self.s.len());
         self.s.resize(cap, 0.0);
         self.s_star.resize(cap, 0.0);
@@ -232,13 +237,17 @@ impl Task {
                 self.l_star.as_mut_slice()[c * cap + start..c * cap + end].fill(0.0);
             }
         }
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        let ok = finite(&self.s[start..end])
-            && finite(&self.s_star[start..end])
-            && finite(&self.e[start..end])
-            && (0..6).all(|c| finite(&self.l.as_slice()[c * cap + start..c * cap + end]))
-            && (!with_l_star || (0..6).all(|c| finite(&self.l_star.as_slice()[c * cap + start..c * cap + end])));
-        if !ok {
+        // Σ x·0 is 0 exactly when every x is finite (∞·0 and NaN give NaN):
+        // one branch-free pass instead of a test per entry.
+        let zero = |acc: f64, v: &[f64]| v.iter().fold(acc, |a, x| a + x * 0.0);
+        let mut acc = zero(zero(zero(0.0, &self.s[start..end]), &self.s_star[start..end]), &self.e[start..end]);
+        for c in 0..6 {
+            acc = zero(acc, &self.l.as_slice()[c * cap + start..c * cap + end]);
+            if with_l_star {
+                acc = zero(acc, &self.l_star.as_slice()[c * cap + start..c * cap + end]);
+            }
+        }
+        if acc != 0.0 {
             return Err(Error::NonFinite { what: "feature value, error or interaction matrix" });
         }
         let names = current.component_names();

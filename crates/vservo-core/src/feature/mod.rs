@@ -274,6 +274,7 @@ pub(crate) fn write_rows<const R: usize>(src: &nalgebra::SMatrix<f64, R, 6>, mut
 ///
 /// Panics if `m` has not 6 columns or fewer than `start + count` rows
 /// (a programming error, not a user input).
+#[inline]
 pub fn rows_mut(m: &mut nalgebra::DMatrix<f64>, start: usize, count: usize) -> InteractionViewMut<'_> {
     m.generic_view_mut((start, 0), (Dyn(count), U6))
 }
