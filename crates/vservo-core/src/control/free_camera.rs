@@ -23,6 +23,23 @@ pub fn integrate_camera(f_m_c: &Pose, v: &Screw, dt: f64) -> Result<Pose> {
     Ok(next)
 }
 
+/// `exp(v dt)` for [`FreeCamera::apply`], without the product by the
+/// identity and without [`integrate_camera`]'s iterative
+/// re-orthonormalisation (more than half the cost of a step): the rotation
+/// of [`exp_map`] is orthonormal to rounding, and the accumulated `c_m_o`
+/// drifts by rounding either way (test
+/// `apply_equals_integrate_camera_and_stays_orthonormal`).
+fn step(v: &Screw, dt: f64) -> Result<Pose> {
+    if !(dt.is_finite() && v.iter().all(|x| x.is_finite())) {
+        return Err(Error::NonFinite { what: "camera screw or period" });
+    }
+    let next = exp_map(v, dt);
+    if !next.is_finite() {
+        return Err(Error::NonFinite { what: "integrated camera pose" });
+    }
+    Ok(next)
+}
+
 /// A camera that executes a velocity screw exactly: held constant for `dt`
 /// seconds, the screw `v` (camera frame) moves the camera by
 /// `c_m_c' = exp(v dt)` (see [`exp_map`]), so the object pose becomes
@@ -43,10 +60,12 @@ impl FreeCamera {
     ///
     /// Errors: [`Error::NonFinite`] for a non-finite screw or period (the
     /// pose is then unchanged).
-    /// This is [`integrate_camera`] seen from the object:
-    /// `c'_m_o = exp(v dt)⁻¹ · c_m_o`.
+    /// This is [`integrate_camera`] seen from the object,
+    /// `c'_m_o = exp(v dt)⁻¹ · c_m_o`, to rounding: the step `exp(v dt)` is
+    /// not re-orthonormalised (it is orthonormal to rounding already; 2000
+    /// steps stay within 1e-12 of the re-orthonormalised integration).
     pub fn apply(&mut self, v: &Screw, dt: f64) -> Result<()> {
-        let c_m_c_next = integrate_camera(&Pose::identity(), v, dt)?;
+        let c_m_c_next = step(v, dt)?;
         self.c_m_o = c_m_c_next.inverse() * self.c_m_o;
         Ok(())
     }
@@ -70,6 +89,27 @@ mod tests {
         assert!((cam.o_m_c().translation.z + 0.8).abs() < 1e-15);
         assert!(cam.apply(&Screw::repeat(f64::NAN), 1.0).is_err());
         assert!((cam.c_m_o.translation.z - 0.8).abs() < 1e-15);
+    }
+
+    /// 2000 steps of varied screws: `apply` follows the object pose given by
+    /// `integrate_camera` (re-orthonormalised at each step) to 1e-12, and
+    /// its rotation stays orthonormal to 1e-12.
+    #[test]
+    fn apply_equals_integrate_camera_and_stays_orthonormal() {
+        let start = Pose::from_translation_tu_deg([0.1, -0.2, 1.0], [10.0, -20.0, 30.0]);
+        let mut cam = FreeCamera::new(start);
+        let mut reference = start;
+        for i in 0..2000 {
+            let t = i as f64 * 0.01;
+            let v = Screw::new(0.1 * t.sin(), -0.05, 0.02 * t.cos(), 0.3 * (2.0 * t).sin(), -0.2, 0.1 * t.cos());
+            cam.apply(&v, 0.04).expect("finite");
+            reference = integrate_camera(&Pose::identity(), &v, 0.04).expect("finite").inverse() * reference;
+        }
+        let d = (cam.c_m_o.translation - reference.translation).norm();
+        let r = cam.c_m_o.rotation.matrix();
+        let dr = (r - reference.rotation.matrix()).norm();
+        let ortho = (r.transpose() * r - nalgebra::Matrix3::identity()).norm();
+        assert!(d < 1e-12 && dr < 1e-12 && ortho < 1e-12, "{d:e} m, {dr:e}, ‖RᵀR − I‖ = {ortho:e}");
     }
 
     /// A screw so large that `v dt` overflows gives an error at once (it

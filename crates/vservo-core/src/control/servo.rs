@@ -8,7 +8,7 @@ use super::{
     continuity::Transition,
     interaction::{empty_task, ensure_capacity, write_l_hat},
     mounting::ControlMap,
-    normal::{MAX_COLS, NormalEquations},
+    normal::{MAX_COLS, MAX_ROWS, NormalEquations},
 };
 use crate::{Error, Result, Screw};
 use nalgebra::{DMatrix, Dim, Dyn, Matrix, Matrix6, MatrixView, RawStorage};
@@ -26,7 +26,8 @@ pub struct ServoOutput {
     singular_values: Vec<f64>,
     condition_number: f64,
     range_fraction: f64,
-    local_minimum: bool,
+    error_tolerance: f64,
+    local_minimum_tolerance: f64,
     saturation_scale: f64,
     transition_weight: f64,
     secondary_cost: Option<f64>,
@@ -42,8 +43,12 @@ struct Deferred {
     /// True when this iteration took the fast path.
     active: bool,
     normal: NormalEquations,
+    /// `e` and `x = Ĵ⁺ e` of the iteration, for the range fraction.
+    e: [f64; MAX_ROWS],
+    x: [f64; MAX_COLS],
     svd: RefCell<JacobiSvd>,
     values: OnceCell<Diagnostics>,
+    range: OnceCell<f64>,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -56,9 +61,17 @@ struct Diagnostics {
 impl Deferred {
     /// Marks the factored `normal` as this iteration's (diagnostics not yet
     /// computed).
-    fn activate(&mut self) {
+    fn activate(&mut self, e: &[f64], x: &[f64]) {
         self.active = true;
+        self.e[..e.len()].copy_from_slice(e);
+        self.x[..x.len()].copy_from_slice(x);
         self.values.take();
+        self.range.take();
+    }
+
+    fn range_fraction(&self) -> Option<f64> {
+        let (_, k, n) = self.normal.matrix();
+        self.active.then(|| *self.range.get_or_init(|| self.normal.range_fraction(&self.e[..k], &self.x[..n])))
     }
 
     fn get(&self) -> Option<&Diagnostics> {
@@ -138,13 +151,18 @@ impl ServoOutput {
         self.deferred.active
     }
     /// Fraction `‖U_r U_rᵀ e‖ / ‖e‖` of the error the law can act on.
+    /// After a fast-path iteration it is computed at the first call (as
+    /// `‖Ĵ Ĵ⁺ e‖ / ‖e‖`, the same value).
     pub fn range_fraction(&self) -> f64 {
-        self.range_fraction
+        self.deferred.range_fraction().unwrap_or(self.range_fraction)
     }
     /// True when `e ≠ 0` but `Ĵ⁺ e ≈ 0`: a local minimum (or a
-    /// singularity that stops the camera), reported rather than silent.
+    /// singularity that stops the camera), reported rather than silent:
+    /// `‖e‖` above the servo's error tolerance and the
+    /// [`range_fraction`](Self::range_fraction) below its local-minimum
+    /// tolerance.
     pub fn local_minimum(&self) -> bool {
-        self.local_minimum
+        self.error_norm > self.error_tolerance && self.range_fraction() < self.local_minimum_tolerance
     }
     /// Factor applied by the saturation (1 when not saturated).
     pub fn saturation_scale(&self) -> f64 {
@@ -520,11 +538,8 @@ impl Servo {
         self.prev_dim = Some(k);
 
         let error_norm = task.error_norm();
-        let range_fraction = if fast {
-            self.output.deferred.normal.range_fraction(e, &self.u1)
-        } else {
-            self.svd.range_fraction(threshold, e)
-        };
+        // On the fast path the range fraction is computed on request.
+        let range_fraction = if fast { f64::NAN } else { self.svd.range_fraction(threshold, e) };
         let out = &mut self.output;
         if out.command.len() != n {
             out.command.resize(n, 0.0);
@@ -535,7 +550,7 @@ impl Servo {
         out.error_norm = error_norm;
         if fast {
             out.rank = n;
-            out.deferred.activate();
+            out.deferred.activate(e, &self.u1);
         } else {
             out.deferred.active = false;
             out.rank = self.svd.rank(threshold);
@@ -547,8 +562,8 @@ impl Servo {
             out.condition_number = self.svd.condition_number();
         }
         out.range_fraction = range_fraction;
-        out.local_minimum =
-            error_norm > self.config.error_tolerance && range_fraction < self.config.local_minimum_tolerance;
+        out.error_tolerance = self.config.error_tolerance;
+        out.local_minimum_tolerance = self.config.local_minimum_tolerance;
         out.saturation_scale = scale;
         out.transition_weight = transition_weight;
         out.secondary_cost = secondary_cost;
