@@ -21,6 +21,10 @@
 //! (full rank `n` for the pseudo-inverse's relative threshold `t` when
 //! `κ(Ĵ) < 1/t` with a margin), exactly as the SVD path would decide it.
 
+// The loops index g_ab, R_ab, (R⁻¹)_ac as the formulas do; with the column
+// count a constant they unroll fully, which iterator chains would obscure.
+#![allow(clippy::needless_range_loop)]
+
 /// Largest number of columns of the fast path.
 pub(crate) const MAX_COLS: usize = 6;
 /// Largest number of rows of the fast path.
