@@ -9,7 +9,7 @@ use control_common::*;
 use nalgebra::{DMatrix, Matrix6};
 use vservo_core::{
     Error,
-    control::{InteractionChoice, JacobiSvd, Mounting, Selection, Servo, Task},
+    control::{InteractionChoice, JacobiSvd, Mounting, Selection, Servo, TargetMotion, Task},
     feature::PointFeature,
     testing::{Lcg, random_points_in_front, random_pose_facing},
 };
@@ -167,4 +167,32 @@ fn every_loading_of_the_fast_path_equals_the_svd_path() {
         let mut servo = Servo::builder().interaction(choice).build().expect("valid");
         assert_eq!(servo.compute(&values_only).err(), Some(Error::DesiredInteractionUnknown));
     }
+}
+
+/// An iteration that fails after loading the fast path's buffer (a known
+/// target motion of the wrong size) leaves the last successful output
+/// intact, including its not yet computed diagnostics.
+#[test]
+fn a_failed_iteration_keeps_the_last_output() {
+    let mut task = Task::with_capacity(8);
+    four_points(&mut task, &general_pose(), &desired_pose()).expect("visible");
+    let mut other = Task::with_capacity(8);
+    four_points(&mut other, &rotated_about_axis(30.0), &desired_pose()).expect("visible");
+    let build = || {
+        let mut s = Servo::builder().target_motion(TargetMotion::Known).lambda(0.5).build().expect("valid");
+        s.set_target_motion(&[0.0; 8]).expect("finite");
+        s
+    };
+    let mut reference = build();
+    let expected = reference.compute(&task).expect("ok").clone();
+    let mut servo = build();
+    servo.compute(&task).expect("ok");
+    servo.set_target_motion(&[0.0; 6]).expect("finite");
+    assert!(servo.compute(&other).is_err(), "known motion of 6 values for 8 rows");
+    let out = servo.output();
+    assert!(out.fast_path());
+    assert_eq!(out.command(), expected.command());
+    assert_eq!(out.condition_number(), expected.condition_number());
+    assert_eq!(out.singular_values(), expected.singular_values());
+    assert_eq!(out.range_fraction(), expected.range_fraction());
 }

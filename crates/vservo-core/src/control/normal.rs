@@ -99,6 +99,15 @@ impl NormalEquations {
         (&self.j[..self.rows], self.rows, self.cols)
     }
 
+    /// Copies `other`'s `Ĵ` (its rows only: enough for
+    /// [`matrix`](Self::matrix) and [`range_fraction`](Self::range_fraction),
+    /// not for [`solve`](Self::solve)).
+    pub(crate) fn copy_matrix_from(&mut self, other: &Self) {
+        self.rows = other.rows;
+        self.cols = other.cols;
+        self.j[..other.rows].copy_from_slice(&other.j[..other.rows]);
+    }
+
     /// The `k` rows of `Ĵ` (`k x n` with [`fits`](Self::fits)) to be
     /// written by the caller before [`factor`](Self::factor); columns past
     /// `n` must stay zero (they are zero unless written).

@@ -36,8 +36,9 @@ pub struct ServoOutput {
 
 /// The singular values and condition number of an iteration that took the
 /// fast path (normal equations): computed only when a caller asks, by a
-/// warm-started [`JacobiSvd`] of the retained `Ĵ`. The servo solves in this
-/// [`NormalEquations`] directly, so `Ĵ` is not copied.
+/// warm-started [`JacobiSvd`] of the retained `Ĵ` (a copy of the rows of the
+/// servo's [`NormalEquations`], made only when the iteration succeeds, so
+/// that the output of a failed iteration stays the last successful one).
 #[derive(Debug, Clone, Default)]
 struct Deferred {
     /// True when this iteration took the fast path.
@@ -198,6 +199,7 @@ pub struct Servo {
     config: ServoConfig,
     map: ControlMap,
     svd: JacobiSvd,
+    normal: NormalEquations,
     fast_path_enabled: bool,
     l_hat: DMatrix<f64>,
     j: DMatrix<f64>,
@@ -239,6 +241,7 @@ impl Servo {
             map: ControlMap::new(config.mounting),
             transition: Transition::new(config.continuity, config.period.unwrap_or(0.0)),
             svd: JacobiSvd::with_capacity(8, 6),
+            normal: NormalEquations::default(),
             fast_path_enabled: true,
             l_hat: DMatrix::zeros(8, 6),
             j: DMatrix::zeros(8, 6),
@@ -395,16 +398,16 @@ impl Servo {
             && matches!(choice, InteractionChoice::Current | InteractionChoice::Desired | InteractionChoice::Mean);
         let mut dense = false;
         if direct {
-            load_direct(&mut self.output.deferred.normal, task, choice)?;
+            load_direct(&mut self.normal, task, choice)?;
         } else {
             self.fill_dense(task, k, n)?;
             dense = true;
             if eligible {
                 let j = &self.j;
-                self.output.deferred.normal.load(k, n, |r, c| j[(r, c)]);
+                self.normal.load(k, n, |r, c| j[(r, c)]);
             }
         }
-        let fast = eligible && self.output.deferred.normal.factor(threshold);
+        let fast = eligible && self.normal.factor(threshold);
         if !fast {
             if !dense {
                 self.fill_dense(task, k, n)?;
@@ -492,14 +495,14 @@ impl Servo {
 
         // Primary law.
         if fast {
-            self.output.deferred.normal.solve(e, &mut self.u1);
+            self.normal.solve(e, &mut self.u1);
         } else {
             self.svd.solve(inverse, e, &mut self.u1);
         }
         let x = self.u1.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let lambda = self.config.gain.value(x);
         if has_rate && fast {
-            self.output.deferred.normal.solve(&self.rate[..k], &mut self.uff);
+            self.normal.solve(&self.rate[..k], &mut self.uff);
         } else if has_rate {
             self.svd.solve(inverse, &self.rate[..k], &mut self.uff);
         } else {
@@ -550,6 +553,7 @@ impl Servo {
         out.error_norm = error_norm;
         if fast {
             out.rank = n;
+            out.deferred.normal.copy_matrix_from(&self.normal);
             out.deferred.activate(e, &self.u1);
         } else {
             out.deferred.active = false;
