@@ -43,9 +43,10 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
         /// Run once per value of a scenario key and overlay the runs, e.g.
-        /// control.interaction=current,desired,mean or scenario=NAME1,NAME2.
+        /// control.interaction=current,desired,mean or scenario=NAME1,NAME2;
+        /// repeat for several keys (their grid).
         #[arg(long, value_name = "KEY=V1,V2,...")]
-        compare: Option<String>,
+        compare: Vec<String>,
         /// Camera in the loop: also write every N-th rendered frame as frames/frame_IIIIII.png.
         #[arg(long, value_name = "every=N", value_parser = frames::parse_every)]
         frames: Option<usize>,
@@ -89,9 +90,10 @@ enum Command {
         #[arg(long, value_name = "D", allow_negative_numbers = true)]
         rotation_deg: Option<f64>,
         /// Sweep once per value of a scenario key on the same samples, e.g.
-        /// control.interaction=current,desired,mean or scenario=NAME1,NAME2.
+        /// control.interaction=current,desired,mean or scenario=NAME1,NAME2;
+        /// repeat for several keys (their grid).
         #[arg(long, value_name = "KEY=V1,V2,...")]
-        compare: Option<String>,
+        compare: Vec<String>,
         /// Output folder (default: out/NAME/sweep/).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
@@ -199,9 +201,9 @@ fn check_command(file: &str) -> Result<bool> {
 
 fn dispatch(cli: Cli) -> Result<bool> {
     match cli.command {
-        None => run::run(None, None, None, None)?,
+        None => run::run(None, None, &[], None)?,
         Some(Command::Run { scenario, out, compare, frames }) => {
-            run::run(scenario.as_deref(), out.as_deref(), compare.as_deref(), frames)?
+            run::run(scenario.as_deref(), out.as_deref(), &compare, frames)?
         }
         Some(Command::Calibrate(cmd)) => calibrate::calibrate(&cmd)?,
         Some(Command::Track(cmd)) => track::track(&cmd)?,

@@ -1,17 +1,17 @@
 //! `vservo run`: one scenario, or several overlaid (`--compare`), to CSV
 //! files, plots and `report.html`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use rayon::prelude::*;
 use vservo::sim::runner::{RunOptions, RunResult, Simulation};
 
 use crate::convert;
-use crate::edit::{self, Variant};
+use crate::edit::plan;
 use crate::frames;
-use crate::source::{self, Loaded};
+use crate::source::Loaded;
 use vservo::report::{self, ReportInput, RunData, Staging};
 
 /// A file-name-safe version of `label`.
@@ -22,50 +22,6 @@ pub fn slug(label: &str) -> String {
         .collect();
     let s = s.trim_matches('_').to_string();
     if s.is_empty() { "run".into() } else { s }
-}
-
-/// What the run and sweep commands work on: one scenario or the variants
-/// of a comparison, plus the default output folder name.
-pub struct Plan {
-    /// The scenarios, labelled (one, unlabelled, without `--compare`).
-    pub variants: Vec<Variant>,
-    /// `true` with `--compare`.
-    pub comparison: bool,
-    /// Default output folder, relative to the current directory.
-    pub default_out: PathBuf,
-}
-
-/// Resolves the scenario argument and `--compare` into the scenarios to run.
-pub fn plan(scenario: Option<&str>, compare: Option<&str>) -> Result<Plan> {
-    let compare = compare.map(edit::parse_compare).transpose()?;
-    match compare {
-        None => {
-            let arg = scenario.unwrap_or(vservo::sim::scenario::builtin::DEFAULT);
-            let loaded = source::load(arg)?;
-            let default_out = Path::new("out").join(slug(&loaded.scenario.name));
-            let label = loaded.scenario.name.clone();
-            Ok(Plan { variants: vec![Variant { label, loaded }], comparison: false, default_out })
-        }
-        Some(c @ edit::Compare::Scenarios(_)) => {
-            if let Some(s) = scenario {
-                bail!(
-                    "give the scenarios either as the argument ({s}) or in --compare scenario=..., not both: \
-                     with --compare scenario=A,B every scenario compared is listed there"
-                );
-            }
-            let variants = edit::variants(None, &c)?;
-            let default_out = Path::new("out").join("compare-scenarios");
-            Ok(Plan { variants, comparison: true, default_out })
-        }
-        Some(c @ edit::Compare::Key { .. }) => {
-            let arg = scenario.unwrap_or(vservo::sim::scenario::builtin::DEFAULT);
-            let base = source::load(arg)?;
-            let variants = edit::variants(Some(&base), &c)?;
-            let edit::Compare::Key { key, .. } = &c else { unreachable!("matched above") };
-            let default_out = Path::new("out").join(slug(&base.scenario.name)).join(format!("compare-{}", slug(key)));
-            Ok(Plan { variants, comparison: true, default_out })
-        }
-    }
 }
 
 /// Opens the output folder for writing (all or nothing): fails now, before
@@ -98,7 +54,7 @@ fn simulate(loaded: &Loaded, every: Option<usize>) -> Result<(RunResult, RunData
 ///
 /// `frames`: `--frames every=N`, also write every N-th frame as a PNG file
 /// in `frames/` (`frames-LABEL/` in a comparison).
-pub fn run(scenario: Option<&str>, out: Option<&Path>, compare: Option<&str>, frames: Option<usize>) -> Result<()> {
+pub fn run(scenario: Option<&str>, out: Option<&Path>, compare: &[String], frames: Option<usize>) -> Result<()> {
     let plan = plan(scenario, compare)?;
     let out = out.map(Path::to_path_buf).unwrap_or_else(|| plan.default_out.clone());
     let staging = open_output(&out)?;
@@ -119,7 +75,7 @@ pub fn run(scenario: Option<&str>, out: Option<&Path>, compare: Option<&str>, fr
         Ok(())
     };
     for (v, (result, _, _)) in plan.variants.iter().zip(&runs) {
-        let suffix = if plan.comparison { format!("-{}", slug(&v.label)) } else { String::new() };
+        let suffix = if plan.comparison { format!("-{}", v.slug) } else { String::new() };
         if let Some(rec) = &result.recording {
             write(format!("trajectory{suffix}.csv"), rec.trajectory_csv().as_bytes())?;
             write(format!("image_points{suffix}.csv"), rec.image_points_csv().as_bytes())?;

@@ -7,4 +7,4 @@ mod run;
 mod sweep;
 
 pub use run::{CameraFrames, IterationRecord, PoseRecord, RunData, VELOCITY_NAMES};
-pub use sweep::{SampleOutcome, SchemeStats, SweepData, SweepSample};
+pub use sweep::{SampleOutcome, SchemeStats, SweepData, SweepSample, rate_colour, rate_colour_hex};

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::run::{SCRIPT, escape_html, page_head, write_figure};
 use crate::error::{ReportError, Result};
-use crate::model::SweepData;
+use crate::model::{SweepData, rate_colour_hex};
 use crate::plots::sweep::{SweepPlot, render_sweep_png, render_sweep_svg, sweep_plot_size};
 
 fn pct(n: usize, total: usize) -> String {
@@ -14,28 +14,35 @@ fn pct(n: usize, total: usize) -> String {
 }
 
 fn table(data: &SweepData) -> String {
-    let mut html = String::from("<table class=\"summary\" id=\"success-rates\">\n<tr><th>scheme</th><th>samples</th>");
+    let mut html =
+        String::from("<table class=\"summary\" id=\"success-rates\">\n<tr><th>scheme</th><th>valid starts</th>");
     html.push_str("<th>success</th><th>median iterations</th>");
     for o in &data.outcomes {
         let _ = write!(html, "<th>{}</th>", escape_html(o.name()));
     }
-    html.push_str("<th>outside at start</th></tr>\n");
+    html.push_str("<th>invalid starts</th></tr>\n");
     for (k, label) in data.schemes.iter().enumerate() {
         let st = data.stats(k);
-        let ok = data.outcomes.iter().position(|o| o.is_success()).map_or(0, |i| st.counts[i]);
         let _ = write!(
             html,
-            "<tr><th>{}</th><td>{}</td><td class=\"good\">{}</td><td>{}</td>",
+            "<tr><th>{}</th><td>{}</td><td class=\"rate\" style=\"background:{};color:#ffffff\">{}</td><td>{}</td>",
             escape_html(label),
-            st.total,
-            pct(ok, st.total),
+            st.valid(),
+            rate_colour_hex(st.success_rate()),
+            pct(st.converged, st.valid()),
             st.median_iterations.map_or("—".to_string(), |m| m.to_string())
         );
-        for &c in &st.counts {
-            let _ = write!(html, "<td title=\"{}\">{c}</td>", pct(c, st.total));
+        for (o, &c) in data.outcomes.iter().zip(&st.counts) {
+            // The share of the valid starts; invalid starts of all samples.
+            let of = if *o == crate::model::SampleOutcome::InvalidStart { st.total } else { st.valid() };
+            let _ = write!(html, "<td title=\"{}\">{c}</td>", pct(c, of));
         }
-        let _ =
-            writeln!(html, "<td title=\"{}\">{}</td></tr>", pct(st.outside_at_start, st.total), st.outside_at_start);
+        let _ = writeln!(
+            html,
+            "<td title=\"{} of all samples\">{}</td></tr>",
+            pct(st.invalid_starts, st.total),
+            st.invalid_starts
+        );
     }
     html.push_str("</table>\n");
     html
@@ -53,7 +60,7 @@ pub fn render_sweep_html(data: &SweepData, figures: &[(SweepPlot, Vec<u8>, (u32,
     for (k, v) in &data.settings {
         let _ = writeln!(html, "<tr><th>{}</th><td>{}</td></tr>", escape_html(k), escape_html(v));
     }
-    html.push_str("</table>\n<h3>Outcomes per scheme</h3>\n<p>Success: share of runs that converged; median iterations of the converged runs; then the number of runs per outcome (hover for the share), and how many of the <code>feature-left-image</code> runs started with a point outside the image.</p>\n");
+    html.push_str("</table>\n<h3>Outcomes per scheme</h3>\n<p>Valid starts: samples whose tracked points were all in front of the camera and inside the image at the initial pose. Success: share of the valid starts that converged (coloured from red, 0 %, through amber, 50 %, to green, 100 %); median iterations of the converged runs; then the number of samples per outcome (hover for the share), and the invalid starts (a point outside the image or behind the camera at the start: no run, not in the success rate).</p>\n");
     html.push_str(&table(data));
     html.push_str("</section>\n<section id=\"plots\">\n<h2>Plots</h2>\n");
     for (plot, png, (w, h)) in figures {
@@ -144,10 +151,71 @@ mod tests {
         assert_eq!(s.total, 50);
         assert_eq!(s.counts.iter().sum::<usize>(), 50);
         assert_eq!(s.counts[0], 25);
-        assert!((s.success_rate(&d.outcomes) - 0.5).abs() < 1e-12);
+        assert!((s.success_rate() - 0.5).abs() < 1e-12);
         let html = render_sweep_html(&d, &[]);
         assert!(html.contains("a&lt;b") && html.contains("50.0 %"));
         assert!(!html.contains("http://") && !html.contains("https://"));
+    }
+
+    #[test]
+    fn invalid_starts_are_counted_apart_and_not_in_the_rate() {
+        let mut d = data();
+        d.outcomes.push(SampleOutcome::InvalidStart);
+        // Scheme 0: 25 converged of 50; 10 of the failures become invalid
+        // starts, so 25 of 40 valid starts converged.
+        let mut n = 0;
+        for s in d.samples.iter_mut().filter(|s| s.scheme == 0 && !s.outcome.is_success()) {
+            if n < 10 {
+                s.outcome = SampleOutcome::InvalidStart;
+                n += 1;
+            }
+        }
+        let st = d.stats(0);
+        assert_eq!((st.total, st.valid(), st.invalid_starts, st.converged), (50, 40, 10, 25));
+        assert!((st.success_rate() - 25.0 / 40.0).abs() < 1e-12);
+        let html = render_sweep_html(&d, &[]);
+        assert!(html.contains("62.5 %") && html.contains("<th>invalid starts</th>"), "{html}");
+        assert!(html.contains("<td>40</td>"));
+        let all_invalid = SweepData {
+            samples: d
+                .samples
+                .iter()
+                .map(|s| SweepSample { outcome: SampleOutcome::InvalidStart, ..s.clone() })
+                .collect(),
+            ..d.clone()
+        };
+        assert!(all_invalid.stats(0).success_rate().is_nan());
+        // The scatter's legend names the invalid starts.
+        assert!(render_sweep_svg(SweepPlot::Scatter, &d).unwrap().contains("invalid-start"));
+        for p in SweepPlot::ALL {
+            render_sweep_svg(p, &all_invalid).unwrap();
+        }
+    }
+
+    #[test]
+    fn success_rates_are_coloured_by_value() {
+        use crate::model::{rate_colour, rate_colour_hex};
+        assert_eq!(rate_colour(0.0), (214, 39, 40));
+        assert_eq!(rate_colour(0.5), (240, 180, 0));
+        assert_eq!(rate_colour(1.0), (44, 160, 44));
+        assert_eq!(rate_colour(f64::NAN), (153, 153, 153));
+        assert_eq!(rate_colour_hex(0.25), "#e36e14");
+        // Scheme 0 converges in 25 of 50 (amber), scheme 1 in 34 of 50.
+        let d = data();
+        let html = render_sweep_html(&d, &[]);
+        assert!(html.contains("style=\"background:#f0b400;color:#ffffff\">50.0 %"), "{html}");
+        let r1 = d.stats(1).success_rate();
+        assert!((r1 - 34.0 / 50.0).abs() < 1e-12);
+        let expected = format!("style=\"background:{};color:#ffffff\">68.0 %", rate_colour_hex(r1));
+        assert!(html.contains(&expected), "{expected}");
+        assert_ne!(rate_colour_hex(r1), rate_colour_hex(0.5));
+        // The scatter panel titles carry the same colours.
+        let svg = render_sweep_svg(SweepPlot::Scatter, &d).unwrap();
+        let (r, g, b) = rate_colour(0.5);
+        assert!(
+            svg.contains(&format!("#{r:02X}{g:02X}{b:02X}")) || svg.contains(&format!("rgb({r},{g},{b})")),
+            "scatter title colour"
+        );
     }
 
     #[test]

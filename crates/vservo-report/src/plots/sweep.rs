@@ -139,6 +139,7 @@ fn outcome_colour(outcome: SampleOutcome) -> RGBColor {
         SampleOutcome::Run(Outcome::IterationLimit) => RGBColor(127, 127, 127),
         SampleOutcome::Run(Outcome::PoseLost) => RGBColor(23, 190, 207),
         SampleOutcome::Run(Outcome::TrackLost) => RGBColor(188, 189, 34),
+        SampleOutcome::InvalidStart => RGBColor(247, 182, 210),
         SampleOutcome::Error => RGBColor(40, 40, 40),
     }
 }
@@ -186,7 +187,11 @@ fn binned<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, data: &SweepData, a
     let share = |scheme: usize, outcome: SampleOutcome| -> Vec<f64> {
         let mut total = [0usize; BINS];
         let mut hit = [0usize; BINS];
-        for s in data.samples.iter().filter(|s| s.scheme == scheme && usable(axis.of(s))) {
+        // A success rate counts the valid starts only.
+        let counted = |s: &&crate::model::SweepSample| {
+            !(outcome.is_success() && data.schemes.len() > 1 && s.outcome == SampleOutcome::InvalidStart)
+        };
+        for s in data.samples.iter().filter(|s| s.scheme == scheme && usable(axis.of(s))).filter(counted) {
             let b = bin_of(axis.of(s));
             total[b] += 1;
             if s.outcome == outcome {
@@ -253,9 +258,16 @@ fn scatter<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, data: &SweepData) 
     let panels = area.split_evenly((rows, cols));
     for (k, (label, panel)) in data.schemes.iter().zip(panels.iter()).enumerate() {
         let st = data.stats(k);
-        let rate = st.success_rate(&data.outcomes);
-        let title = if rate.is_finite() { format!("{label}: {:.1} % converged", 100.0 * rate) } else { label.clone() };
-        let panel = panel.titled(&title, (FONT, PANEL_TITLE_SIZE))?;
+        let rate = st.success_rate();
+        let title = if rate.is_finite() {
+            format!("{label}: {:.1} % of {} valid starts converged", 100.0 * rate, st.valid())
+        } else {
+            format!("{label}: no valid start")
+        };
+        let (r, g, b) = crate::model::rate_colour(rate);
+        let title_colour = RGBColor(r, g, b);
+        let style = TextStyle::from((FONT, PANEL_TITLE_SIZE).into_font()).color(&title_colour);
+        let panel = panel.titled(&title, style)?;
         let mut chart = cartesian(&panel, (0.0, xmax * 1.02), (0.0, ymax * 1.04))?;
         chart
             .configure_mesh()

@@ -33,6 +33,7 @@ mod measure;
 pub(crate) mod pose_source;
 mod record;
 mod secondary;
+mod start;
 mod world;
 
 pub use builder::{FeatureSource, SimulationBuilder};
