@@ -268,7 +268,10 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
             shard.index, shard.count, args.samples
         );
     }
-    println!("sweep: {} samples per scheme, seed {}", args.samples, r.seed);
+    println!(
+        "sweep: {} samples per scheme, translation ±{} m per axis, rotation ≤ {}°, seed {}",
+        args.samples, r.translation, r.rotation_deg, r.seed
+    );
     for (k, v) in &data.settings[1..3] {
         println!("  {k}: {v}");
     }

@@ -138,7 +138,15 @@ fn small_sweep_writes_csv_and_report() {
     let rows = csv_rows(&out.join("sweep.csv"));
     assert_eq!(rows[0].join(","), "sample,tx,ty,tz,tux,tuy,tuz,rotation_deg,distance,outcome,iterations,final_error");
     assert_eq!(rows.len(), 25);
-    let outcomes = ["converged", "local-minimum", "feature-left-image", "diverged", "joint-limit", "iteration-limit"];
+    let outcomes = [
+        "converged",
+        "local-minimum",
+        "feature-left-image",
+        "diverged",
+        "joint-limit",
+        "iteration-limit",
+        "invalid-start",
+    ];
     for (i, row) in rows[1..].iter().enumerate() {
         assert_eq!(row[0], i.to_string());
         assert!(outcomes.contains(&row[9].as_str()), "{row:?}");

@@ -251,4 +251,25 @@ mod tests {
             assert!(tu.x.abs() < 1e-12 && tu.z.abs() < 1e-12 && tu.y.abs() <= 30f64.to_radians() + 1e-12);
         }
     }
+
+    /// The unicycle drawn in six dof (the sweep before issue #10) never
+    /// converges: the desired view is out of its reach. Drawn on the
+    /// ground plane, the valid starts converge.
+    #[test]
+    fn a_unicycle_converges_only_from_ground_plane_samples() {
+        let s = crate::source::load("mobile-robot").unwrap().scenario;
+        assert_eq!(Motion::of(&s), Motion::Planar);
+        let r = Ranges { translation: 0.1, rotation_deg: 15.0, seed: 0 };
+        let cd_m_o = s.desired_pose().unwrap();
+        let tally = |m: Motion| {
+            let runs: Vec<SampleRun> =
+                (0..12).map(|i| run_sample(&s, &m.initial_pose(&r, i, &cd_m_o).unwrap())).collect();
+            let n = |o: SampleOutcome| runs.iter().filter(|x| x.outcome == o).count();
+            (n(SampleOutcome::Run(Outcome::Converged)), n(SampleOutcome::InvalidStart))
+        };
+        let (six_ok, six_invalid) = tally(Motion::SixDof);
+        let (planar_ok, planar_invalid) = tally(Motion::Planar);
+        assert_eq!(six_ok, 0, "six-dof samples: {six_invalid} invalid");
+        assert!(planar_ok > 0 && planar_ok == 12 - planar_invalid, "{planar_ok} converged, {planar_invalid} invalid");
+    }
 }
