@@ -40,11 +40,13 @@ fn a_unicycle_sweep_moves_the_base_on_the_ground_and_converges() {
     assert_eq!(n, 40);
     // Drawn in 6 dof (the old sweep), no unicycle sample converged.
     assert!(ok > 0, "{}", r.stdout);
-    assert!(ok + invalid < n || ok == n - invalid);
     let rate = printed_rate(&r.stdout, "mobile-robot");
     assert!((rate - 100.0 * ok as f64 / (n - invalid) as f64).abs() < 0.051, "{rate} vs {ok}/{}", n - invalid);
     assert!(rate >= 90.0, "{}", r.stdout);
-    eprintln!("unicycle: {ok} converged of {} valid starts, {invalid} invalid of {n}", n - invalid);
+    // Measured (docs/cli.md): 8 of 8 valid starts converge, 32 of the 40
+    // samples start with a point outside the image (±45° about the vertical
+    // with a 44° wide field of view).
+    assert_eq!((ok, invalid), (8, 32), "{}", r.stdout);
     // The camera stays level: every initial pose keeps the target at the
     // desired height (y) — the pose of target in camera frame has t_y = 0.
     for row in &rows {
@@ -64,7 +66,8 @@ fn a_pan_tilt_sweep_only_rotates_the_head_and_converges() {
     assert!(ok > 0, "{}", r.stdout);
     let rate = printed_rate(&r.stdout, "pan-tilt-4-points");
     assert!(rate >= 90.0, "{}", r.stdout);
-    eprintln!("pan-tilt: {ok} converged of {} valid starts, {invalid} invalid of {n}", n - invalid);
+    // Measured (docs/cli.md): 16 of 16 valid starts converge, 24 invalid.
+    assert_eq!((ok, invalid, n), (16, 24, 40), "{}", r.stdout);
     // Pure rotations of the camera about its centre: the distance column
     // is 0 for every sample.
     for row in &rows {
@@ -94,7 +97,8 @@ fn invalid_starts_are_counted_apart_and_left_out_of_the_rate() {
     let expected = 100.0 * ok as f64 / (n - invalid) as f64;
     assert!((rate - expected).abs() < 0.051, "{rate} vs {expected}");
     assert!(rate > 100.0 * ok as f64 / n as f64 + 0.1, "the invalid starts are out of the denominator");
-    eprintln!("wide sweep: {ok} converged of {} valid starts, {invalid} invalid of {n}", n - invalid);
+    // Measured (docs/cli.md): 12 of 12 valid starts converge, 28 invalid.
+    assert_eq!((ok, invalid), (12, 28), "{}", r.stdout);
     // The report counts them apart and colours the rate by its value.
     let html = std::fs::read_to_string(dir.join("w/report.html")).unwrap();
     assert!(html.contains("<th>invalid starts</th>"), "table header");
@@ -143,5 +147,17 @@ fn duplicate_compare_values_are_refused() {
     let e = vservo(&dir, &["run", "--compare", "control.gain=0.2", "--compare", "control.gain=0.5"]).failed();
     assert!(e.contains("twice"), "{e}");
     assert!(std::fs::read_dir(&dir).unwrap().next().is_none(), "nothing written");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The documented default sweep: 1000 samples of `ibvs-4-points` (±0.1 m,
+/// ≤ 45°, seed 0): 43 invalid starts, and every valid start converges.
+#[test]
+fn the_documented_default_sweep() {
+    let dir = fresh_dir("sweep-1000");
+    let r = vservo(&dir, &["sweep", "ibvs-4-points", "--samples", "1000", "--out", "d"]).ok();
+    let rows = rows(&dir.join("d/sweep.csv"));
+    assert_eq!(counts(&rows), (957, 43, 1000), "{}", r.stdout);
+    assert_eq!(printed_rate(&r.stdout, "ibvs-4-points"), 100.0);
     std::fs::remove_dir_all(&dir).unwrap();
 }
