@@ -1,12 +1,15 @@
 //! Editing a scenario as a TOML value: dotted key paths (`control.gain`,
 //! `feature[0].depth`, `noise.pixel_sigma`), values given on the command
-//! line, and `--compare KEY=V1,V2,...`.
+//! line, and `--compare KEY=V1,V2,...` (repeatable: several keys run their
+//! grid). A compared variant keeps the user's text, comments and layout
+//! included: only the compared keys are rewritten.
+
+mod compare;
 
 use anyhow::{Result, bail};
 use toml::Value;
-use vservo::sim::scenario::{Scenario, ScenarioError};
 
-use crate::source::{self, Loaded};
+pub use compare::{Variant, plan};
 
 /// One step of a key path: a key, optionally indexing an array
 /// (`feature[1]`).
@@ -109,7 +112,7 @@ pub fn remove(root: &mut Value, path: &[Segment]) -> bool {
     }
 }
 
-fn join(walked: &str, s: &Segment) -> String {
+pub(crate) fn join(walked: &str, s: &Segment) -> String {
     let mut out = if walked.is_empty() { s.name.clone() } else { format!("{walked}.{}", s.name) };
     if let Some(i) = s.index {
         out.push_str(&format!("[{i}]"));
@@ -131,7 +134,7 @@ fn index_mut<'a>(entry: &'a mut Value, s: &Segment, walked: &str) -> Result<&'a 
     }
 }
 
-fn plural(n: usize) -> &'static str {
+pub(crate) fn plural(n: usize) -> &'static str {
     if n == 1 { "y" } else { "ies" }
 }
 
@@ -182,111 +185,6 @@ pub fn split_values(s: &str) -> Vec<String> {
     out
 }
 
-/// What `--compare` varies.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Compare {
-    /// One scenario key set to each value in turn.
-    Key {
-        /// The dotted key as typed.
-        key: String,
-        /// The parsed key.
-        path: Vec<Segment>,
-        /// The values as typed.
-        values: Vec<String>,
-    },
-    /// Several scenarios (files or built-in names), `scenario=A,B,...`.
-    Scenarios(Vec<String>),
-}
-
-const COMPARE_FORM: &str = "expected KEY=V1,V2,... such as `control.interaction=current,desired,mean`, \
-     `control.gain=0.2,0.5,1.0`, `noise.pixel_sigma=0,0.5` or `scenario=NAME1,NAME2` (built-in names or files)";
-
-/// Parses the argument of `--compare`.
-pub fn parse_compare(arg: &str) -> Result<Compare> {
-    let Some((key, values)) = arg.split_once('=') else { bail!("bad --compare `{arg}`: {COMPARE_FORM}") };
-    let key = key.trim();
-    let values = split_values(values);
-    if key.is_empty() || values.iter().any(String::is_empty) {
-        bail!("bad --compare `{arg}`: {COMPARE_FORM}");
-    }
-    if key == "scenario" {
-        return Ok(Compare::Scenarios(values));
-    }
-    let path = parse_path(key).map_err(|e| anyhow::anyhow!("bad --compare `{arg}`: {e}"))?;
-    Ok(Compare::Key { key: key.to_string(), path, values })
-}
-
-/// One scenario of a comparison, with its label.
-#[derive(Debug, Clone)]
-pub struct Variant {
-    /// Label in tables and plot legends.
-    pub label: String,
-    /// The scenario.
-    pub loaded: Loaded,
-}
-
-/// A scenario error without its (meaningless, re-serialised) position.
-fn unlocated(e: &ScenarioError) -> String {
-    match &e.key {
-        Some(k) => format!("key `{k}`: {}", e.message),
-        None => e.message.clone(),
-    }
-}
-
-/// `base` with `path` set to `raw`, validated.
-pub fn with_value(base: &Loaded, key: &str, path: &[Segment], raw: &str) -> Result<Loaded> {
-    let mut value: Value = match toml::from_str(&base.text) {
-        Ok(v) => v,
-        Err(e) => bail!("the scenario does not parse as TOML: {e}"),
-    };
-    let new = parse_value(raw);
-    if let Err(e) = set(&mut value, path, new.clone()) {
-        bail!("bad --compare key `{key}`: {e}");
-    }
-    let body = match toml::to_string(&value) {
-        Ok(t) => t,
-        Err(e) => bail!("cannot write the scenario with `{key}` = {raw}: {e}"),
-    };
-    let text = format!("# {} with {key} = {new} (--compare)\n{body}", base.scenario.name);
-    match Scenario::from_toml(&text, "--compare") {
-        Ok(scenario) => Ok(Loaded { text, scenario }),
-        Err(e) if e.message.starts_with("unknown field") && e.key.as_deref() == Some(key) => {
-            bail!("bad --compare key `{key}`: {}", e.message)
-        }
-        Err(e) => bail!("bad --compare value `{raw}` for `{key}`: {}", unlocated(&e)),
-    }
-}
-
-/// The scenarios of a comparison: `base` with each value of the key, or
-/// each named scenario.
-pub fn variants(base: Option<&Loaded>, compare: &Compare) -> Result<Vec<Variant>> {
-    match compare {
-        Compare::Key { key, path, values } => {
-            let Some(base) = base else { bail!("--compare {key}=... needs a scenario to vary") };
-            let short = path.last().map_or(key.as_str(), |s| s.name.as_str());
-            values
-                .iter()
-                .map(|raw| {
-                    let loaded = with_value(base, key, path, raw)?;
-                    Ok(Variant { label: format!("{short}={}", raw.trim().trim_matches('"')), loaded })
-                })
-                .collect()
-        }
-        Compare::Scenarios(names) => {
-            let mut out: Vec<Variant> = Vec::new();
-            for n in names {
-                let loaded = source::load(n).map_err(|e| anyhow::anyhow!("--compare scenario={n}: {e:#}"))?;
-                let mut label = loaded.scenario.name.clone();
-                if out.iter().any(|v| v.label == label) {
-                    label = n.clone();
-                }
-                out.push(Variant { label, loaded });
-            }
-            Ok(out)
-        }
-    }
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -324,31 +222,5 @@ mod tests {
         assert!(set(&mut v, &parse_path("a.x").unwrap(), Value::Integer(4)).is_err());
         assert!(remove(&mut v, &parse_path("f[0].k").unwrap()));
         assert!(!remove(&mut v, &parse_path("f[0].k").unwrap()));
-    }
-
-    #[test]
-    fn compare_variants() {
-        let base = source::load("ibvs-4-points").unwrap();
-        let c = parse_compare("control.interaction=current,desired,mean").unwrap();
-        let vs = variants(Some(&base), &c).unwrap();
-        assert_eq!(vs.len(), 3);
-        assert_eq!(vs[2].label, "interaction=mean");
-        assert_eq!(
-            vs[2].loaded.scenario.control.interaction,
-            vservo::sim::scenario::InteractionChoice::Mean,
-            "{}",
-            vs[2].loaded.text
-        );
-        let c = parse_compare("noise.pixel_sigma=0,0.5").unwrap();
-        let vs = variants(Some(&base), &c).unwrap();
-        assert_eq!(vs[1].loaded.scenario.noise.pixel_sigma, 0.5);
-        let e = variants(Some(&base), &parse_compare("control.interaction=sideways").unwrap()).unwrap_err();
-        let e = format!("{e:#}");
-        assert!(e.contains("sideways") && e.contains("current") && e.contains("mean"), "{e}");
-        let e = variants(Some(&base), &parse_compare("control.gian=1").unwrap()).unwrap_err();
-        let e = format!("{e:#}");
-        assert!(e.contains("gian") && e.contains("gain"), "{e}");
-        assert!(parse_compare("control.gain").is_err());
-        assert!(parse_compare("control.gain=").is_err());
     }
 }

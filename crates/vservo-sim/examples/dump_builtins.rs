@@ -18,7 +18,7 @@ fn main() {
     for b in builtin::ALL {
         let s = Scenario::from_toml(b.text, b.name).expect("a built-in parses");
         let mut sim = Simulation::new(&s).expect("a built-in builds");
-        let r = sim.run(RunOptions { record: true, analysis: false }).expect("a built-in runs");
+        let r = sim.run(RunOptions { record: true, analysis: false, frames_every: 0 }).expect("a built-in runs");
         println!("# {} {} {}", b.name, r.outcome, r.iterations);
         let Some(rec) = r.recording else { continue };
         for row in rec.iter() {

@@ -78,7 +78,10 @@ pub fn pose_from(
         if off > 1e-6 || r.determinant() <= 0.0 {
             return Err((
                 "matrix",
-                format!("the rotation block must be orthonormal with determinant +1 (‖RᵀR − I‖max = {off:.1e}, det = {:.3})", r.determinant()),
+                format!(
+                    "the rotation block must be orthonormal with determinant +1 (‖RᵀR − I‖max = {off:.1e}, det = {:.3})",
+                    r.determinant()
+                ),
             ));
         }
         return Ok(Pose::from_homogeneous(&m));
@@ -128,10 +131,12 @@ mod tests {
         assert!(close(&tu, &p));
         let (r, pi, y) = p.rpy();
         let deg = 180.0 / std::f64::consts::PI;
-        let rpy = PoseSpec { t: Some([0.1, -0.2, 0.8]), rpy_deg: Some([r * deg, pi * deg, y * deg]), ..PoseSpec::default() };
+        let rpy =
+            PoseSpec { t: Some([0.1, -0.2, 0.8]), rpy_deg: Some([r * deg, pi * deg, y * deg]), ..PoseSpec::default() };
         assert!(close(&rpy.to_pose().expect("valid"), &p));
         let q = p.quaternion();
-        let quat = PoseSpec { t: Some([0.1, -0.2, 0.8]), quaternion: Some([q.w, q.i, q.j, q.k]), ..PoseSpec::default() };
+        let quat =
+            PoseSpec { t: Some([0.1, -0.2, 0.8]), quaternion: Some([q.w, q.i, q.j, q.k]), ..PoseSpec::default() };
         assert!(close(&quat.to_pose().expect("valid"), &p));
         let m = p.to_homogeneous();
         let rows: [[f64; 4]; 4] = std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]));
