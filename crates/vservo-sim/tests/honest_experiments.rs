@@ -127,3 +127,39 @@ fn a_singular_start_is_reported() {
     assert!(s.measure < s.threshold);
     assert!(r.message.contains("started at a singular configuration"), "{}", r.message);
 }
+
+/// Issue 10: poses given as roll–pitch–yaw, a quaternion or a 4x4 matrix
+/// run the same scenario as the θu form (to round-off).
+#[test]
+fn the_pose_forms_run_the_same_scenario() {
+    let base = text("ibvs-4-points");
+    let initial = "t = [0.15, -0.1, 1.0]\ntu_deg = [10.0, -10.0, 50.0]";
+    assert!(base.contains(initial));
+    let p = vservo_core::Pose::from_translation_tu_deg([0.15, -0.1, 1.0], [10.0, -10.0, 50.0]);
+    let (r, pi, y) = p.rpy();
+    let deg = 180.0 / std::f64::consts::PI;
+    let q = p.quaternion();
+    let m = p.to_homogeneous();
+    let rows: Vec<String> =
+        (0..4).map(|i| format!("[{:?}, {:?}, {:?}, {:?}]", m[(i, 0)], m[(i, 1)], m[(i, 2)], m[(i, 3)])).collect();
+    let forms = [
+        format!("t = [0.15, -0.1, 1.0]\nrpy_deg = [{:?}, {:?}, {:?}]", r * deg, pi * deg, y * deg),
+        format!("t = [0.15, -0.1, 1.0]\nquaternion = [{:?}, {:?}, {:?}, {:?}]", q.w, q.i, q.j, q.k),
+        format!("matrix = [{}]", rows.join(", ")),
+    ];
+    let reference = run(&base);
+    for f in &forms {
+        let r = run(&base.replace(initial, f));
+        assert_eq!(r.outcome, reference.outcome, "{f}");
+        assert_eq!(r.iterations, reference.iterations, "{f}");
+        let d = (r.final_c_m_o.to_homogeneous() - reference.final_c_m_o.to_homogeneous()).amax();
+        assert!(d < 1e-9, "{f}: final poses differ by {d}");
+    }
+    // the desired pose too, and two rotations are refused at their key
+    let desired = base.replace("tu_deg = [0.0, 0.0, 0.0]", "quaternion = [1.0, 0.0, 0.0, 0.0]");
+    assert_ne!(desired, base);
+    assert_eq!(run(&desired).iterations, reference.iterations);
+    let two = base.replace(initial, &format!("{initial}\nrpy_deg = [0.0, 0.0, 0.0]"));
+    let e = Scenario::from_toml(&two, "t").expect_err("refused");
+    assert_eq!(e.key.as_deref(), Some("initial.tu_deg"), "{e}");
+}
