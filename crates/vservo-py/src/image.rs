@@ -1,5 +1,6 @@
 //! Grey images as numpy `uint8` arrays of shape (height, width), the
-//! renderer of planar dot targets and the dot tracker (`vservo-image`).
+//! renderer of planar dot targets, the dot trackers and region moments
+//! (`vservo-image`).
 
 use crate::arrays::{points2, scalar};
 use crate::camera::PyCamera;
@@ -10,8 +11,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use vservo_image::GrayImage;
 use vservo_image::grid::{ChessboardParams, detect_chessboard as detect};
+use vservo_image::moments::RegionMoments;
 use vservo_image::render::{RenderSettings, Renderer, Shape};
-use vservo_image::tracker::{DotMeasurement, DotParams, DotTracker, Polarity};
+use vservo_image::tracker::{DotMeasurement, DotParams, DotTracker, MultiDotTracker, Polarity};
 
 /// A numpy `uint8` (H, W) array as a grey image (copied).
 fn gray(obj: &Bound<'_, PyAny>) -> PyResult<GrayImage> {
@@ -151,12 +153,7 @@ impl PyDotTracker {
     #[new]
     #[pyo3(signature = (image, seed, polarity = None))]
     fn new(image: &Bound<'_, PyAny>, seed: (f64, f64), polarity: Option<&str>) -> PyResult<Self> {
-        let polarity = match polarity {
-            None => None,
-            Some("dark") => Some(Polarity::Dark),
-            Some("light") => Some(Polarity::Light),
-            Some(p) => return Err(err(Kind::Input, format!("polarity: expected 'dark', 'light' or None, got {p:?}"))),
-        };
+        let polarity = parse_polarity(polarity)?;
         let img = gray(image)?;
         let params = DotParams { polarity, ..DotParams::default() };
         DotTracker::new(&img, seed, params).map(Self).map_err(|e| err(Kind::Tracking, e.to_string()))
@@ -173,5 +170,123 @@ impl PyDotTracker {
     /// The last measurement (dict as `track`).
     fn last<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         measurement(py, self.0.last())
+    }
+}
+
+/// Trackers of several dots in one image, which detect merges: one result
+/// per dot in the order of the seeds.
+#[pyclass(name = "MultiDotTracker", module = "vservo")]
+pub struct PyMultiDotTracker(MultiDotTracker);
+
+#[pymethods]
+impl PyMultiDotTracker {
+    /// MultiDotTracker(image, seeds, polarity=None): one dot per seed
+    /// `(u, v)` (pixels). `TrackingError` naming the first seed that fails.
+    #[new]
+    #[pyo3(signature = (image, seeds, polarity = None))]
+    fn new(image: &Bound<'_, PyAny>, seeds: Vec<(f64, f64)>, polarity: Option<&str>) -> PyResult<Self> {
+        let polarity = parse_polarity(polarity)?;
+        let img = gray(image)?;
+        let params = DotParams { polarity, ..DotParams::default() };
+        MultiDotTracker::new(&img, &seeds, params)
+            .map(Self)
+            .map_err(|(k, e)| err(Kind::Tracking, format!("seed {k}: {e}")))
+    }
+
+    /// Tracks every dot in a new frame: a list with, per dot, the dict of
+    /// `DotTracker.track` plus `status`: `"ok"`, or why it is lost (its
+    /// `u`, `v`... are then the last good ones).
+    fn track<'py>(&mut self, py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let img = gray(image)?;
+        let results: Vec<Result<DotMeasurement, String>> =
+            self.0.track(&img).iter().map(|r| r.map_err(|e| e.to_string())).collect();
+        results
+            .iter()
+            .enumerate()
+            .map(|(k, r)| {
+                let (m, status) = match r {
+                    Ok(m) => (*m, "ok".to_string()),
+                    Err(e) => (self.0.last(k).copied().unwrap_or_default(), e.clone()),
+                };
+                let d = measurement(py, &m)?;
+                d.set_item("status", status)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// Number of dots.
+    fn __len__(&self) -> usize {
+        self.0.len()
+    }
+}
+
+/// region_moments(image, order=3, threshold=128, polarity="dark",
+/// background=None, foreground=None, camera=None) -> dict
+///
+/// Moments of the region of an image: binary (pixels on the `polarity`
+/// side of `threshold`) or, with `background` and `foreground` grey
+/// levels, grey-level weighted (`w = (I − background)/(foreground −
+/// background)`). In pixels (pixel centres at integers), or in normalised
+/// coordinates of `camera` (distortion-free). Returns `m` ((order+1) x
+/// (order+1) array, `m[i, j] = m_ij`, NaN for `i + j > order`), `mu` (the
+/// centred moments, same layout) and `center` `(x_g, y_g)`.
+#[pyfunction]
+#[pyo3(signature = (image, order = 3, threshold = 128, polarity = "dark", background = None, foreground = None, camera = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn region_moments<'py>(
+    py: Python<'py>,
+    image: &Bound<'py, PyAny>,
+    order: usize,
+    threshold: u8,
+    polarity: &str,
+    background: Option<f64>,
+    foreground: Option<f64>,
+    camera: Option<PyCamera>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let img = gray(image)?;
+    let mut px = RegionMoments::new(order).map_err(image_err)?;
+    match (background, foreground) {
+        (Some(b), Some(f)) => px.compute_grey(&img, None, b, f, (0.0, 0.0)).map_err(image_err)?,
+        (None, None) => {
+            let p = parse_polarity(Some(polarity))?.unwrap_or(Polarity::Dark);
+            px.compute_binary(&img, None, threshold, p, (0.0, 0.0)).map_err(image_err)?
+        }
+        _ => return Err(err(Kind::Input, "give both background and foreground (grey-level moments) or neither")),
+    }
+    let m = match camera {
+        Some(c) => {
+            let mut n = RegionMoments::new(order).map_err(image_err)?;
+            px.to_normalized(&c.0, &mut n).map_err(image_err)?;
+            n
+        }
+        None => px,
+    };
+    let grid = |f: &dyn Fn(usize, usize) -> Option<f64>| {
+        let mut out = numpy::ndarray::Array2::<f64>::from_elem((order + 1, order + 1), f64::NAN);
+        for i in 0..=order {
+            for j in 0..=order - i {
+                out[[i, j]] = f(i, j).unwrap_or(f64::NAN);
+            }
+        }
+        out
+    };
+    let d = PyDict::new(py);
+    d.set_item("m", numpy::PyArray2::from_owned_array(py, grid(&|i, j| m.m(i, j))))?;
+    d.set_item("mu", numpy::PyArray2::from_owned_array(py, grid(&|i, j| m.mu(i, j))))?;
+    d.set_item("center", m.center())?;
+    Ok(d)
+}
+
+fn image_err(e: vservo_image::ImageError) -> PyErr {
+    image(e)
+}
+
+fn parse_polarity(polarity: Option<&str>) -> PyResult<Option<Polarity>> {
+    match polarity {
+        None => Ok(None),
+        Some("dark") => Ok(Some(Polarity::Dark)),
+        Some("light") => Ok(Some(Polarity::Light)),
+        Some(p) => Err(err(Kind::Input, format!("polarity: expected 'dark', 'light' or None, got {p:?}"))),
     }
 }

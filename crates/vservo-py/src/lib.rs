@@ -51,6 +51,8 @@ fn _vservo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(vision::calibrate_camera_, m)?)?;
     m.add_function(wrap_pyfunction!(vision::hand_eye_, m)?)?;
     m.add_class::<image::PyDotTracker>()?;
+    m.add_class::<image::PyMultiDotTracker>()?;
+    m.add_function(wrap_pyfunction!(image::region_moments, m)?)?;
     m.add_function(wrap_pyfunction!(image::render_dots, m)?)?;
     m.add_function(wrap_pyfunction!(image::load_image, m)?)?;
     m.add_function(wrap_pyfunction!(image::render_chessboard, m)?)?;

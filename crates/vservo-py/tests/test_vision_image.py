@@ -108,6 +108,48 @@ def test_render_and_track_dots():
         vs.load_image("/nonexistent.png")
 
 
+def test_multi_dot_tracker_reports_each_dot():
+    cam = vs.Camera(800, 800, 320, 240)
+    centers = np.array([[-0.05, -0.05], [0.05, -0.05], [0.05, 0.05], [-0.05, 0.05]])
+    c_m_o = vs.Pose([0, 0, 0.6])
+    img = vs.render_dots(cam, c_m_o, centers, 0.01, 640, 480)
+    seeds = [tuple(uv) for uv in cam.project(c_m_o.transform(np.c_[centers, np.zeros(4)]))]
+    tracker = vs.MultiDotTracker(img, seeds)
+    assert len(tracker) == 4
+    moved = vs.Pose([0.002, 0, 0.6])
+    exp2 = cam.project(moved.transform(np.c_[centers, np.zeros(4)]))
+    results = tracker.track(vs.render_dots(cam, moved, centers, 0.01, 640, 480))
+    for r, uv in zip(results, exp2):
+        assert r["status"] == "ok"
+        assert abs(r["u"] - uv[0]) < 0.05 and abs(r["v"] - uv[1]) < 0.05
+    # a frame without the dots: each one is lost, with the reason
+    lost = tracker.track(np.full((480, 640), 230, dtype=np.uint8))
+    assert all(r["status"] != "ok" for r in lost)
+    with pytest.raises(vs.TrackingError):
+        vs.MultiDotTracker(np.full((480, 640), 230, dtype=np.uint8), seeds)
+
+
+def test_region_moments_of_a_rendered_disc():
+    cam = vs.Camera(800, 800, 320, 240)
+    c_m_o = vs.Pose([0, 0, 1.0])
+    img = vs.render_dots(cam, c_m_o, np.array([[0.0, 0.0]]), 0.05, 640, 480, grey=30.0, background=230.0)
+    # a fronto-parallel disc of 0.05 m at 1 m: radius 40 px, centre (320, 240)
+    r = vs.region_moments(img, order=2, background=230.0, foreground=30.0)
+    assert r["m"].shape == (3, 3) and r["m"].dtype == np.float64
+    assert abs(r["m"][0, 0] - np.pi * 40.0**2) / (np.pi * 40.0**2) < 1e-3
+    assert abs(r["center"][0] - 320.0) < 1e-3 and abs(r["center"][1] - 240.0) < 1e-3
+    assert abs(r["mu"][2, 0] - np.pi * 40.0**4 / 4) / (np.pi * 40.0**4 / 4) < 2e-3
+    assert np.isnan(r["m"][2, 1])
+    # binary moments, and normalised coordinates through the camera
+    b = vs.region_moments(img, order=2, threshold=130)
+    assert abs(b["m"][0, 0] - np.pi * 40.0**2) / (np.pi * 40.0**2) < 2e-2
+    n = vs.region_moments(img, order=2, background=230.0, foreground=30.0, camera=cam)
+    assert abs(n["m"][0, 0] - np.pi * 0.05**2) / (np.pi * 0.05**2) < 1e-3
+    assert abs(n["center"][0]) < 1e-5
+    with pytest.raises(vs.InputError):
+        vs.region_moments(img, background=230.0)
+
+
 def test_vision_errors():
     with pytest.raises(vs.VisionError):
         vs.estimate_pose(TAG[:2], image(TRUTH, TAG[:2]), method="planar")

@@ -16,6 +16,7 @@ from ._vservo import (
     Feature,
     InteractionCheck,
     JointLimitAvoidance,
+    MultiDotTracker,
     Pose,
     RunResult,
     Scenario,
@@ -38,6 +39,7 @@ from ._vservo import (
     points_from_object,
     project,
     project_points,
+    region_moments,
     ransac_homography,
     ransac_pose,
     render_chessboard,
@@ -105,11 +107,11 @@ def sweep_arrays(results):
 
 
 __all__ = [
-    "AxialTrajectory", "BroydenEstimator", "Camera", "DotTracker", "Feature", "InteractionCheck", "JointLimitAvoidance", "Pose",
+    "AxialTrajectory", "BroydenEstimator", "Camera", "DotTracker", "Feature", "InteractionCheck", "JointLimitAvoidance", "MultiDotTracker", "Pose",
     "RunResult", "Scenario", "Servo", "Task", "__version__", "builtin_names", "calibrate_camera",
     "check_interaction", "decompose_homography", "detect_chessboard", "estimate_pose", "exp_map", "hand_eye", "homography",
     "integrate", "learn_interaction", "load_image", "log_map", "points_from_object", "project", "project_points",
-    "ransac_homography", "ransac_pose", "render_chessboard", "render_dots", "rotation_from_tu", "sweep", "sweep_arrays",
+    "ransac_homography", "region_moments", "ransac_pose", "render_chessboard", "render_dots", "rotation_from_tu", "sweep", "sweep_arrays",
     "trajectory_frame", "errors", "Error", "InputError", "ShapeError", "NonFiniteError", "GeometryError",
     "ControlError", "ScenarioError", "SimulationError", "VisionError", "ImageError", "TrackingError", "CheckError",
 ]
