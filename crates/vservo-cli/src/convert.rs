@@ -6,6 +6,7 @@ use vservo::sim::scenario::{
     DepthSpec, FeedForwardSpec, GainSpec, InteractionChoice, InverseSpec, RobotSpec, Scenario, TargetKind,
 };
 
+use vservo::report::JointSeries;
 use vservo::report::{IterationRecord, PoseRecord, RunData};
 
 /// A pose as the report stores it.
@@ -56,8 +57,19 @@ pub fn run_data(sim: &Simulation, scenario: &Scenario, text: &str, result: &RunR
         desired_pose: scenario.desired_pose().as_ref().map(pose_record),
         ..Default::default()
     };
+    data.fixed_camera = matches!(scenario.robot, RobotSpec::EyeToHand { .. });
     let Some(rec) = &result.recording else { return data };
     data.error_names = unique_names(&rec.names);
+    let (nq, nqd) = rec.iter().next().map_or((0, 0), |r| (r.q.len(), r.q_dot.len()));
+    if nq + nqd > 0 {
+        let (q_names, q_dot_names) = joint_names(&scenario.robot, nq, nqd);
+        data.joints = Some(JointSeries {
+            q_names,
+            q_dot_names,
+            q: rec.iter().map(|r| r.q.to_vec()).collect(),
+            q_dot: rec.iter().map(|r| r.q_dot.to_vec()).collect(),
+        });
+    }
     let tracked = sim.tracked_points();
     let mut iterations: Vec<IterationRecord> = rec
         .iter()
@@ -89,6 +101,20 @@ pub fn run_data(sim: &Simulation, scenario: &Scenario, text: &str, result: &RunR
     }
     data.iterations = std::mem::take(&mut iterations);
     data
+}
+
+/// Names of the configuration variables and joint velocities of a robot.
+fn joint_names(r: &RobotSpec, nq: usize, nqd: usize) -> (Vec<String>, Vec<String>) {
+    let own = |q: &[&str], qd: &[&str]| {
+        (q.iter().map(|s| s.to_string()).collect(), qd.iter().map(|s| s.to_string()).collect())
+    };
+    match r {
+        RobotSpec::Unicycle { .. } if (nq, nqd) == (4, 3) => {
+            own(&["x (m)", "y (m)", "θ", "pan"], &["v (m/s)", "ω", "pan rate"])
+        }
+        RobotSpec::PanTilt { .. } if (nq, nqd) == (2, 2) => own(&["pan", "tilt"], &["pan rate", "tilt rate"]),
+        _ => ((1..=nq).map(|i| format!("q{i}")).collect(), (1..=nqd).map(|i| format!("q̇{i}")).collect()),
+    }
 }
 
 fn robot_name(r: &RobotSpec) -> String {

@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 pub use error::{ReportError, Result};
-pub use model::{CameraFrames, IterationRecord, PoseRecord, RunData, SweepData, SweepSample};
+pub use model::{CameraFrames, IterationRecord, JointSeries, PoseRecord, RunData, SweepData, SweepSample};
 pub use output::Staging;
 pub use pages::render_sweep_into;
 pub use plots::{Plot, plot_size, plots_for, render_png, render_svg};

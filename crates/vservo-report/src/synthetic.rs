@@ -70,6 +70,8 @@ pub fn exponential_run(name: &str, n: usize, lambda: f64) -> RunData {
         image_size: (640, 480),
         desired_pose: Some(PoseRecord::new(t_goal, [0.0; 3])),
         camera: None,
+        joints: None,
+        fixed_camera: false,
     }
 }
 
@@ -104,6 +106,8 @@ fn filled(n: usize, value: f64, points: Option<[f64; 2]>) -> RunData {
         image_size: (0, 0),
         desired_pose: Some(PoseRecord::new([value; 3], [value; 3])),
         camera: None,
+        joints: None,
+        fixed_camera: false,
         ..Default::default()
     }
 }

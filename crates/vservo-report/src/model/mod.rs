@@ -6,5 +6,5 @@
 mod run;
 mod sweep;
 
-pub use run::{CameraFrames, IterationRecord, PoseRecord, RunData, VELOCITY_NAMES};
+pub use run::{CameraFrames, IterationRecord, JointSeries, PoseRecord, RunData, VELOCITY_NAMES};
 pub use sweep::{SampleOutcome, SchemeStats, SweepData, SweepSample, rate_colour, rate_colour_hex};

@@ -133,6 +133,26 @@ pub struct RunData {
     /// Camera in the loop: the first and last rendered frames and an
     /// animation of the run.
     pub camera: Option<CameraFrames>,
+    /// Joint space, for robots with joints: `q` and `q̇` at every
+    /// iteration (same order as [`iterations`](Self::iterations)).
+    pub joints: Option<JointSeries>,
+    /// The camera is fixed (eye-to-hand): no camera velocity or camera
+    /// path is drawn for it.
+    pub fixed_camera: bool,
+}
+
+/// The joint positions and velocities of a run.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct JointSeries {
+    /// Names of the configuration variables (`q0`, ... or the robot's own,
+    /// e.g. `x, y, θ, pan` for a unicycle), with their unit.
+    pub q_names: Vec<String>,
+    /// Names of the joint velocities (one per robot input).
+    pub q_dot_names: Vec<String>,
+    /// `q` at each iteration, before the motion (rad or m).
+    pub q: Vec<Vec<f64>>,
+    /// `q̇` applied during each step (rad/s or m/s).
+    pub q_dot: Vec<Vec<f64>>,
 }
 
 /// The frames of a camera-in-the-loop run, as the PNG files the report

@@ -55,11 +55,13 @@ pub enum Plot {
     CameraTrajectory,
     /// Condition number of `L̂` (log scale) and smallest eigenvalue of `L̂⁺L`.
     Conditioning,
+    /// Joint positions `q` and velocities `q̇` (robots with joints).
+    Joints,
 }
 
 impl Plot {
     /// Every plot, in report order.
-    pub const ALL: [Plot; 7] = [
+    pub const ALL: [Plot; 8] = [
         Plot::Error,
         Plot::ErrorNorm,
         Plot::Velocity,
@@ -67,6 +69,7 @@ impl Plot {
         Plot::ImageTrajectories,
         Plot::CameraTrajectory,
         Plot::Conditioning,
+        Plot::Joints,
     ];
 
     /// File name without extension.
@@ -79,6 +82,7 @@ impl Plot {
             Plot::ImageTrajectories => "image_trajectories",
             Plot::CameraTrajectory => "camera_trajectory",
             Plot::Conditioning => "conditioning",
+            Plot::Joints => "joints",
         }
     }
 
@@ -92,6 +96,7 @@ impl Plot {
             Plot::ImageTrajectories => "Image-plane trajectories",
             Plot::CameraTrajectory => "Camera trajectory (object frame)",
             Plot::Conditioning => "Conditioning",
+            Plot::Joints => "Joint space",
         }
     }
 
@@ -115,16 +120,31 @@ impl Plot {
             Plot::Conditioning => {
                 "Condition number of the interaction matrix estimate L̂ = L_est used by the control law (log scale) and smallest eigenvalue of L̂⁺L (local stability needs it > 0)."
             }
+            Plot::Joints => {
+                "The robot's configuration q before each motion (rad, or m for prismatic and planar coordinates) and the joint velocities q̇ applied (rad/s or m/s)."
+            }
         }
     }
 }
 
 /// The plots worth drawing for `input`: all of them, except
 /// [`Plot::AppliedVelocity`] when no run applied a screw different from the
-/// commanded one.
+/// commanded one, the camera velocity and path when every camera is fixed
+/// (eye-to-hand), and [`Plot::Joints`] when no run has joints.
 pub fn plots_for(input: &ReportInput<'_>) -> Vec<Plot> {
-    let applied = input.runs().iter().any(|(_, r)| r.applied_differs());
-    Plot::ALL.into_iter().filter(|p| *p != Plot::AppliedVelocity || applied).collect()
+    let runs = input.runs();
+    let applied = runs.iter().any(|(_, r)| r.applied_differs());
+    let moving_camera = runs.iter().any(|(_, r)| !r.fixed_camera);
+    let joints = runs.iter().any(|(_, r)| r.joints.as_ref().is_some_and(|j| !j.q.is_empty()));
+    Plot::ALL
+        .into_iter()
+        .filter(|p| match p {
+            Plot::AppliedVelocity => applied && moving_camera,
+            Plot::Velocity | Plot::CameraTrajectory => moving_camera,
+            Plot::Joints => joints,
+            _ => true,
+        })
+        .collect()
 }
 
 /// Figure size in pixels `(width, height)` of `plot` for `input` (the same
@@ -143,6 +163,7 @@ pub fn plot_size(plot: Plot, input: &ReportInput<'_>) -> (u32, u32) {
         Plot::ImageTrajectories => image_plot_size(&input.runs()),
         Plot::CameraTrajectory => (1100, 900),
         Plot::Conditioning => (800, 700),
+        Plot::Joints => (800, 700),
     }
 }
 
@@ -214,6 +235,7 @@ pub(crate) fn draw<DB: DrawingBackend>(
         Plot::ImageTrajectories => image_plot(&area, &runs, cmp),
         Plot::CameraTrajectory => camera_plot(&area, &runs, cmp),
         Plot::Conditioning => conditioning_plot(&area, &runs, cmp),
+        Plot::Joints => joints_plot(&area, &runs, cmp),
     }
 }
 

@@ -1,4 +1,5 @@
-//! The time-series plots: task error, ‖e‖, camera velocity, conditioning.
+//! The time-series plots: task error, ‖e‖, camera velocity, conditioning,
+//! joint space.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -162,4 +163,41 @@ pub(crate) fn conditioning_plot<DB: DrawingBackend>(
         },
         &eig,
     )
+}
+
+pub(crate) fn joints_plot<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    runs: &[(&str, &RunData)],
+    cmp: bool,
+) -> DrawResult<DB> {
+    let halves = area.split_evenly((2, 1));
+    for (h, half) in halves.iter().enumerate() {
+        let mut curves = Vec::new();
+        let mut legend = Vec::new();
+        for (k, (label, r)) in runs.iter().enumerate() {
+            let Some(j) = &r.joints else { continue };
+            let (values, names) = if h == 0 { (&j.q, &j.q_names) } else { (&j.q_dot, &j.q_dot_names) };
+            for (i, name) in names.iter().enumerate() {
+                let pts: Vec<_> = r
+                    .iterations
+                    .iter()
+                    .zip(values)
+                    .map(|(it, q)| (it.iter as f64, q.get(i).copied().unwrap_or(f64::NAN)))
+                    .collect();
+                let c = if cmp { colour(k) } else { colour(i) };
+                curves.push(Curve::new(c, pts));
+                if !cmp {
+                    legend.push(entry(name.as_str(), Swatch::Line(c)));
+                }
+            }
+            if cmp && h == 0 {
+                legend.push(entry(*label, Swatch::Line(colour(k))));
+            }
+        }
+        let inner = with_legend(half, &legend)?;
+        let (title, unit) =
+            if h == 0 { ("joint positions q", "q (rad, m)") } else { ("joint velocities q̇", "q̇ (rad/s, m/s)") };
+        series_panel(&inner, &Panel { title, x_desc: "iterations number", y_desc: unit, log_y: false }, &curves)?;
+    }
+    Ok(())
 }
