@@ -112,6 +112,7 @@ fn joint_names(r: &RobotSpec, nq: usize, nqd: usize) -> (Vec<String>, Vec<String
         RobotSpec::Unicycle { .. } if (nq, nqd) == (4, 3) => {
             own(&["x (m)", "y (m)", "θ", "pan"], &["v (m/s)", "ω", "pan rate"])
         }
+        RobotSpec::Unicycle { .. } if (nq, nqd) == (3, 2) => own(&["x (m)", "y (m)", "θ"], &["v (m/s)", "ω"]),
         RobotSpec::PanTilt { .. } if (nq, nqd) == (2, 2) => own(&["pan", "tilt"], &["pan rate", "tilt rate"]),
         _ => ((1..=nq).map(|i| format!("q{i}")).collect(), (1..=nqd).map(|i| format!("q̇{i}")).collect()),
     }
@@ -123,7 +124,8 @@ fn robot_name(r: &RobotSpec) -> String {
         RobotSpec::PanTilt { .. } => "pan-tilt head".into(),
         RobotSpec::Arm { model, .. } => format!("arm {model:?} (eye-in-hand)"),
         RobotSpec::EyeToHand { model, .. } => format!("arm {model:?} (eye-to-hand)"),
-        RobotSpec::Unicycle { .. } => "unicycle with pan camera".into(),
+        RobotSpec::Unicycle { pan: true, .. } => "unicycle with pan camera".into(),
+        RobotSpec::Unicycle { pan: false, .. } => "unicycle (differential drive), fixed camera".into(),
     }
 }
 

@@ -163,3 +163,39 @@ fn the_pose_forms_run_the_same_scenario() {
     let e = Scenario::from_toml(&two, "t").expect_err("refused");
     assert_eq!(e.key.as_deref(), Some("initial.tu_deg"), "{e}");
 }
+
+/// Issue 10, "Mobile robots as they are built": a 2-input unicycle without
+/// a pan joint, its camera placed by `e_m_c`, integrated by Euler steps or
+/// exactly.
+#[test]
+fn a_unicycle_without_pan_drives_to_the_point() {
+    let base = text("mobile-robot-no-pan");
+    let euler = run(&base);
+    assert_eq!(euler.outcome, Outcome::Converged, "{}", euler.message);
+    let rec = euler.recording.as_ref().expect("recorded");
+    let first = rec.get(0).expect("a row");
+    assert_eq!((first.q.len(), first.q_dot.len()), (3, 2), "[x, y, θ] and (v, ω)");
+    // the point centred, 1 m ahead
+    let p = euler.final_c_m_o.transform_point(&nalgebra::Point3::origin());
+    assert!(p.x.abs() < 1e-5 && (p.z - 1.0).abs() < 1e-5, "{p:?}");
+    // the exact arc gives another trajectory to the same goal
+    let exact = run(&base.replace("integration = \"euler\"", "integration = \"exact\""));
+    assert_eq!(exact.outcome, Outcome::Converged);
+    assert_ne!(norms(&exact), norms(&euler));
+    // e_m_c given as the default forward camera runs the pan robot unchanged
+    let pan = text("mobile-robot");
+    let explicit = pan
+        .replace("pan0_deg = 0.0", "pan0_deg = 0.0\ne_m_c = { t = [0.05, 0.0, 0.0], rpy_deg = [-90.0, 0.0, -90.0] }");
+    assert_ne!(explicit, pan);
+    let (a, b) = (run(&pan), run(&explicit));
+    assert_eq!(a.iterations, b.iterations);
+    assert!((a.final_error - b.final_error).abs() < 1e-12);
+    // settings the 2-input robot does not have are refused
+    for (bad, key) in [
+        (base.replace("pan = false", "pan = false\npan0_deg = 10.0"), "robot.pan0_deg"),
+        (base.replace("max_speed = [0.5, 60.0]", "max_speed = [0.5, 60.0, 60.0]"), "robot.max_speed"),
+    ] {
+        let e = Scenario::from_toml(&bad, "t").expect_err("refused");
+        assert_eq!(e.key.as_deref(), Some(key), "{e}");
+    }
+}

@@ -43,7 +43,7 @@ pub use eye_to_hand::EyeToHand;
 pub use free_camera::FreeCamera;
 pub use pan_tilt::PanTilt;
 pub use serial_arm::{DhJoint, JointKind, SerialArm};
-pub use unicycle::Unicycle;
+pub use unicycle::{BaseIntegration, Unicycle};
 
 pub use crate::command::{Command, CommandFrame};
 use crate::error::{Result, SimError};

@@ -25,6 +25,16 @@ fn forward_camera_rotation() -> Rotation3<f64> {
     Rotation3::from_matrix_unchecked(m)
 }
 
+/// How the base motion is integrated over a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BaseIntegration {
+    /// The exact arc of a circle, `f_m_b ← f_m_b exp(v_b dt)`.
+    #[default]
+    Exact,
+    /// One explicit Euler step on `(x, y, θ)`.
+    Euler,
+}
+
 /// A unicycle base with a pan camera: 3 velocity inputs
 /// `(v, ω, q̇) = (forward speed m/s, yaw rate rad/s, pan rate rad/s)` and
 /// configuration `[x, y, θ, pan]` (m, m, rad, rad).
@@ -57,6 +67,14 @@ fn forward_camera_rotation() -> Rotation3<f64> {
 /// Jacobian loses rank when the pan axis lies on the axle line (`x` of
 /// `b_t_p` equal to 0), which [`Robot::singularity`] reports.
 ///
+/// Without the pan joint ([`Unicycle::without_pan`]) the robot has the two
+/// inputs `(v, ω)` of a real differential drive, configuration `[x, y, θ]`,
+/// and the platform stays at pan 0 (the camera is fixed on the base through
+/// `b_t_p` and `p_m_c`); the Jacobian is then 6 x 2. The base motion is
+/// integrated exactly by default, or by one explicit Euler step
+/// ([`BaseIntegration::Euler`]: `x += v cos θ dt`, `y += v sin θ dt`,
+/// `θ += ω dt`), as many controllers and simulators do.
+///
 /// Limits: pan `[−π, π]` by default, `x, y, θ` unlimited; velocity bounds
 /// `[v, ω, q̇]` `+∞` by default, applied as one common factor. Commands:
 /// joints `[v, ω, q̇]` and camera screw (`c_J⁺`, least squares); end-effector
@@ -64,6 +82,8 @@ fn forward_camera_rotation() -> Rotation3<f64> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Unicycle {
     state: [f64; 4],
+    pan: bool,
+    integration: BaseIntegration,
     limits: [JointLimit; 4],
     max_velocity: [f64; 3],
     b_t_p: Vector3<f64>,
@@ -75,6 +95,8 @@ impl Default for Unicycle {
     fn default() -> Self {
         Self {
             state: [0.0; 4],
+            pan: true,
+            integration: BaseIntegration::Exact,
             limits: [
                 JointLimit::UNLIMITED,
                 JointLimit::UNLIMITED,
@@ -118,6 +140,24 @@ impl Unicycle {
     /// optical centre at `p_t_c` (m) in the platform frame.
     pub fn forward_camera(p_t_c: Vector3<f64>) -> Pose {
         Pose::from_parts(p_t_c, forward_camera_rotation())
+    }
+
+    /// The same robot without the pan joint: two inputs `(v, ω)`,
+    /// configuration `[x, y, θ]`, the platform fixed at its current pan.
+    pub fn without_pan(mut self) -> Self {
+        self.pan = false;
+        self
+    }
+
+    /// Whether the camera is on a pan joint (3 inputs) or fixed (2).
+    pub fn has_pan(&self) -> bool {
+        self.pan
+    }
+
+    /// The same robot with another integration of the base motion.
+    pub fn with_integration(mut self, integration: BaseIntegration) -> Self {
+        self.integration = integration;
+        self
     }
 
     /// The same robot with another pan limit (the current pan must lie in it).
@@ -183,8 +223,18 @@ impl Unicycle {
         let mut j = PaddedJacobian::zeros();
         j.fixed_view_mut::<6, 1>(0, 0).copy_from(&c_v_b.column(0));
         j.fixed_view_mut::<6, 1>(0, 1).copy_from(&c_v_b.column(5));
-        j.fixed_view_mut::<6, 1>(0, 2).copy_from(&c_v_p.column(5));
+        if self.pan {
+            j.fixed_view_mut::<6, 1>(0, 2).copy_from(&c_v_p.column(5));
+        }
         j
+    }
+
+    fn inputs(&self) -> usize {
+        if self.pan { 3 } else { 2 }
+    }
+
+    fn coordinates(&self) -> usize {
+        if self.pan { 4 } else { 3 }
     }
 }
 
@@ -197,25 +247,26 @@ impl Robot for Unicycle {
         Mounting::EyeInHand
     }
 
-    /// 3 inputs: `(v, ω, q̇)`.
+    /// 3 inputs `(v, ω, q̇)`, or 2 `(v, ω)` without the pan joint.
     fn dof(&self) -> usize {
-        3
+        self.inputs()
     }
 
-    /// `[x, y, θ, pan]`.
+    /// `[x, y, θ, pan]`, or `[x, y, θ]` without the pan joint.
     fn joint_positions(&self) -> &[f64] {
-        &self.state
+        &self.state[..self.coordinates()]
     }
 
-    /// Sets `[x, y, θ, pan]` (pan within its limit).
+    /// Sets `[x, y, θ, pan]` (pan within its limit), or `[x, y, θ]`.
     fn set_joint_positions(&mut self, q: &[f64]) -> Result<()> {
-        check_positions(q, &self.limits)?;
-        self.state.copy_from_slice(q);
+        let n = self.coordinates();
+        check_positions(q, &self.limits[..n])?;
+        self.state[..n].copy_from_slice(q);
         Ok(())
     }
 
     fn joint_limits(&self) -> &[JointLimit] {
-        &self.limits
+        &self.limits[..self.coordinates()]
     }
 
     /// Joints and camera only.
@@ -226,9 +277,10 @@ impl Robot for Unicycle {
     fn step(&mut self, command: &Command<'_>, dt: f64) -> Result<StepReport> {
         ensure_dt(dt)?;
         let cj = self.c_j_padded();
+        let n = self.inputs();
         let mut u = match command {
             Command::Joints(v) => {
-                check_joint_command(v, 3)?;
+                check_joint_command(v, n)?;
                 padded(v)
             }
             Command::CameraScrew(v) => {
@@ -239,18 +291,35 @@ impl Robot for Unicycle {
                 return Err(SimError::UnsupportedCommand { robot: "Unicycle", frame: other.frame() });
             }
         };
-        let k = joint_saturation(&u.as_slice()[..3], &self.max_velocity);
+        if !self.pan {
+            u[2] = 0.0;
+        }
+        let k = joint_saturation(&u.as_slice()[..n], &self.max_velocity[..n]);
         u *= k;
         // Pan joint with its limit.
         let mut pan = [self.state[3]];
         let mut pan_rate = [u[2]];
-        let pan_hit = integrate_joints(&mut pan, &mut pan_rate, dt, &self.limits[3..4]);
-        u[2] = pan_rate[0];
-        // Base: exact arc through the exponential map.
-        let base_screw = Screw::new(u[0], 0.0, 0.0, 0.0, 0.0, u[1]);
-        let f_m_b = self.f_m_b() * exp_map(&base_screw, dt);
+        let pan_hit = if self.pan {
+            let hit = integrate_joints(&mut pan, &mut pan_rate, dt, &self.limits[3..4]);
+            u[2] = pan_rate[0];
+            hit
+        } else {
+            super::JointSet::EMPTY
+        };
         let theta = vservo_core::feature::wrap_angle(self.state[2] + u[1] * dt);
-        let next = [f_m_b.translation.x, f_m_b.translation.y, theta, pan[0]];
+        let (x, y) = match self.integration {
+            // Base: exact arc through the exponential map.
+            BaseIntegration::Exact => {
+                let base_screw = Screw::new(u[0], 0.0, 0.0, 0.0, 0.0, u[1]);
+                let f_m_b = self.f_m_b() * exp_map(&base_screw, dt);
+                (f_m_b.translation.x, f_m_b.translation.y)
+            }
+            BaseIntegration::Euler => {
+                let (s, c) = self.state[2].sin_cos();
+                (self.state[0] + u[0] * c * dt, self.state[1] + u[0] * s * dt)
+            }
+        };
+        let next = [x, y, theta, pan[0]];
         if !next.iter().all(|v| v.is_finite()) {
             return Err(SimError::NonFinite { what: "integrated unicycle state" });
         }
@@ -263,7 +332,7 @@ impl Robot for Unicycle {
             applied_camera_screw: cj * u,
             saturation: k,
             joint_limits: hit,
-            singular: manipulability(&cj, 3) < self.singularity_threshold,
+            singular: manipulability(&cj, n) < self.singularity_threshold,
         })
     }
 
@@ -272,14 +341,18 @@ impl Robot for Unicycle {
         self.f_m_b() * self.b_m_c()
     }
 
-    /// The 6 x 3 camera Jacobian for `(v, ω, q̇)` (see the type docs).
+    /// The 6 x 3 camera Jacobian for `(v, ω, q̇)` (see the type docs), or
+    /// 6 x 2 for `(v, ω)` without the pan joint.
     fn camera_jacobian(&self, out: &mut DMatrix<f64>) -> Result<()> {
-        write_padded(out, "camera Jacobian", &self.c_j_padded(), 3)
+        write_padded(out, "camera Jacobian", &self.c_j_padded(), self.inputs())
     }
 
-    /// Product of the three singular values of `c_J`.
+    /// Product of the singular values of `c_J`.
     fn singularity(&self) -> Singularity {
-        Singularity { measure: manipulability(&self.c_j_padded(), 3), threshold: self.singularity_threshold }
+        Singularity {
+            measure: manipulability(&self.c_j_padded(), self.inputs()),
+            threshold: self.singularity_threshold,
+        }
     }
 }
 
@@ -295,6 +368,28 @@ mod tests {
     /// the stepping code).
     fn camera_pose(r: &Unicycle, s: [f64; 4]) -> Pose {
         Unicycle::base_pose(s[0], s[1], s[2]) * r.b_m_p(s[3]) * r.p_m_c
+    }
+
+    /// Without the pan joint: 2 inputs, `[x, y, θ]`, the Jacobian is the
+    /// first two columns of the pan robot's at pan 0; an Euler step and the
+    /// exact arc agree to O(dt²).
+    #[test]
+    fn without_pan_the_robot_has_two_inputs() {
+        let with = Unicycle::new();
+        let mut without = Unicycle::new().without_pan();
+        assert_eq!((without.dof(), without.joint_positions().len(), without.joint_limits().len()), (2, 3, 3));
+        let (mut j3, mut j2) = (DMatrix::zeros(6, 3), DMatrix::zeros(6, 2));
+        with.camera_jacobian(&mut j3).expect("shape");
+        without.camera_jacobian(&mut j2).expect("shape");
+        assert_eq!(j2, j3.columns(0, 2).into_owned());
+        assert!(without.step(&Command::Joints(&[0.1, 0.2, 0.3]), 0.01).is_err(), "3 inputs refused");
+        let mut euler = Unicycle::new().without_pan().with_integration(BaseIntegration::Euler);
+        let dt = 1e-3;
+        without.step(&Command::Joints(&[0.5, 0.8]), dt).expect("step");
+        euler.step(&Command::Joints(&[0.5, 0.8]), dt).expect("step");
+        let (a, b) = (without.joint_positions(), euler.joint_positions());
+        assert!((a[0] - b[0]).abs() < 1e-6 && (a[1] - b[1]).abs() < 1e-6 && a[1] != b[1], "{a:?} {b:?}");
+        assert_eq!(a[2], b[2]);
     }
 
     /// Column i of c_J against a central difference of the camera pose

@@ -172,12 +172,23 @@ pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose)
             let f_m_c = f_m_o * c_m_o.inverse();
             (Box::new(EyeToHand::new(a, f_m_c, e_m_o)?), f_m_o)
         }
-        RobotSpec::Unicycle { pan0_deg, max_speed } => {
-            let mut u = Unicycle::new();
-            if let Some(m) = max_speed {
-                u = u.with_max_velocities([m[0], m[1] * DEG, m[2] * DEG])?;
+        RobotSpec::Unicycle { pan, pan0_deg, e_m_c, integration, max_speed } => {
+            let mut u = Unicycle::new().with_integration(match integration {
+                scenario::BaseIntegrationSpec::Exact => crate::robot::BaseIntegration::Exact,
+                scenario::BaseIntegrationSpec::Euler => crate::robot::BaseIntegration::Euler,
+            });
+            if let Some(p) = e_m_c {
+                u = u.with_camera(scenario_pose(p))?;
             }
-            u.set_joint_positions(&[0.0, 0.0, 0.0, pan0_deg * DEG])?;
+            if let Some(m) = max_speed {
+                let third = m.get(2).map_or(f64::INFINITY, |w| w * DEG);
+                u = u.with_max_velocities([m[0], m[1] * DEG, third])?;
+            }
+            if *pan {
+                u.set_joint_positions(&[0.0, 0.0, 0.0, pan0_deg * DEG])?;
+            } else {
+                u = u.without_pan();
+            }
             let f_m_o = u.f_m_c() * *c_m_o;
             (Box::new(u), f_m_o)
         }

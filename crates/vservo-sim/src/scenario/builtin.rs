@@ -79,6 +79,10 @@ pub const ALL: &[Builtin] = &[
     builtin!("arm-eye-in-hand", "UR5e, camera on the flange: 4-point IBVS in joint velocities"),
     builtin!("arm-eye-to-hand", "Fixed camera, target carried by a Puma 560: 4-point IBVS in joint velocities"),
     builtin!("mobile-robot", "Unicycle with a pan camera: 4-point IBVS with (v, ω, pan rate)"),
+    builtin!(
+        "mobile-robot-no-pan",
+        "Differential drive with a fixed camera (v, ω): centre a point and reach its depth, Euler integration"
+    ),
 ];
 
 /// The built-in scenario named `name`.

@@ -140,6 +140,29 @@ fn is_zero(x: &f64) -> bool {
     *x == 0.0
 }
 
+fn yes() -> bool {
+    true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
+}
+
+fn is_default_integration(i: &BaseIntegrationSpec) -> bool {
+    *i == BaseIntegrationSpec::Exact
+}
+
+/// How a unicycle's base motion is integrated over `dt`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum BaseIntegrationSpec {
+    /// The exact arc of a circle (exponential map).
+    #[default]
+    Exact,
+    /// One explicit Euler step on `(x, y, θ)`.
+    Euler,
+}
+
 /// Built-in serial arm models.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -200,14 +223,26 @@ pub enum RobotSpec {
         max_joint_speed_deg: Option<Vec<f64>>,
     },
     /// A unicycle mobile base with a pan camera (3 inputs: forward speed,
-    /// yaw rate, pan rate).
+    /// yaw rate, pan rate), or without the pan joint (2 inputs).
     Unicycle {
-        /// Initial pan angle (°, default 0).
-        #[serde(default)]
+        /// The camera is on a pan joint (default true); `false`: fixed on
+        /// the base, two inputs `(v, ω)`.
+        #[serde(default = "yes", skip_serializing_if = "is_true")]
+        pan: bool,
+        /// Initial pan angle (°, default 0; 0 without the pan joint).
+        #[serde(default, skip_serializing_if = "is_zero")]
         pan0_deg: f64,
-        /// Speed limits: forward (m/s), yaw (°/s), pan (°/s).
+        /// Camera pose on the pan platform `e_m_c` (default: 5 cm ahead of
+        /// the pan axis, looking forward).
         #[serde(default, skip_serializing_if = "Option::is_none")]
-        max_speed: Option<[f64; 3]>,
+        e_m_c: Option<PoseSpec>,
+        /// Integration of the base motion (default exact).
+        #[serde(default, skip_serializing_if = "is_default_integration")]
+        integration: BaseIntegrationSpec,
+        /// Speed limits: forward (m/s), yaw (°/s) and, with the pan joint,
+        /// pan (°/s).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_speed: Option<Vec<f64>>,
     },
 }
 

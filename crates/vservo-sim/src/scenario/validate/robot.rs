@@ -66,12 +66,29 @@ pub(super) fn check_robot(r: &RobotSpec) -> Check {
                 super::check_pose_spec(k, p)?;
             }
         }
-        RobotSpec::Unicycle { pan0_deg, max_speed } => {
+        RobotSpec::Unicycle { pan, pan0_deg, e_m_c, max_speed, .. } => {
             finite("robot.pan0_deg", &[*pan0_deg])?;
             if !(-180.0..=180.0).contains(pan0_deg) {
                 return Err(issue("robot.pan0_deg", format!("{pan0_deg}° is outside the pan limits [-180, 180]°")));
             }
+            if !*pan && *pan0_deg != 0.0 {
+                return Err(issue("robot.pan0_deg", "a unicycle without the pan joint (pan = false) has no pan angle"));
+            }
+            if let Some(p) = e_m_c {
+                super::check_pose_spec("robot.e_m_c", p)?;
+            }
             if let Some(m) = max_speed {
+                let n = if *pan { 3 } else { 2 };
+                if m.len() != n {
+                    return Err(issue(
+                        "robot.max_speed",
+                        format!(
+                            "needs {n} values (forward m/s, yaw °/s{}), got {}",
+                            if *pan { ", pan °/s" } else { "" },
+                            m.len()
+                        ),
+                    ));
+                }
                 for v in m {
                     positive("robot.max_speed", *v)?;
                 }
