@@ -199,3 +199,30 @@ fn a_unicycle_without_pan_drives_to_the_point() {
         assert_eq!(e.key.as_deref(), Some(key), "{e}");
     }
 }
+
+/// Issue 10, catalogue 1: the vanishing point in scenario files, in its
+/// three forms; the Cartesian built-in aligns the optical axis with the
+/// corridor.
+#[test]
+fn the_vanishing_point_is_servoed_from_a_file() {
+    let base = text("vanishing-point");
+    let r = run(&base);
+    assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+    // the corridor direction (target z) seen along the optical axis
+    let axis = r.final_c_m_o.transform_vector(&nalgebra::Vector3::z());
+    assert!(axis.x.abs() < 1e-5 && axis.y.abs() < 1e-5, "{axis:?}");
+    // the polar forms, with a goal away from the principal point (where α
+    // is undefined)
+    let offset = base.replace(
+        "[desired]                 # looking down the corridor: the vanishing point at the principal point\nt = [0.0, 0.0, 0.0]\ntu_deg = [0.0, 0.0, 0.0]",
+        "[desired]\nt = [0.0, 0.0, 0.0]\ntu_deg = [3.0, 6.0, 0.0]",
+    );
+    assert_ne!(offset, base);
+    for form in ["inverse-polar", "atan-polar"] {
+        let r = run(&offset.replace("form = \"cartesian\"", &format!("form = \"{form}\"")));
+        assert_eq!(r.outcome, Outcome::Converged, "{form}: {}", r.message);
+    }
+    // a wrong pair of lines is refused at its key
+    let e = Scenario::from_toml(&base.replace("form = \"cartesian\"", "lines = [0, 0]"), "t").expect_err("refused");
+    assert_eq!(e.key.as_deref(), Some("feature[0].lines"), "{e}");
+}

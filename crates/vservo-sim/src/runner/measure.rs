@@ -33,7 +33,7 @@ use vservo_core::{
         CylinderFeature, DepthFeature, EllipseFeature, InvariantChoice, LineFeature, MomentKind, MomentNormalization,
         Moments, OmniPointFeature, PixelPointFeature, Point3dFeature, PointFeature, PolarPointFeature, SegmentFeature,
         SegmentParametrization, SixMomentFeatures, SphereFeature, ThetaUFeature, ThetaUKind, TranslationFeature,
-        TranslationKind,
+        TranslationKind, VanishingPointFeature,
     },
     primitive::{ImagePolygon, InverseDepthPlane, PlanarPolygon},
     testing::Lcg,
@@ -359,6 +359,22 @@ impl CompiledFeature {
                     let sd = measured_line(cams, LineFeature::from_line3(&cd_m_oi, l)?, &mut desired.noise)?;
                     task.push(&s, &sd, sel)?;
                 }
+            }
+            (Geometry::Lines(lines), FeatureFamily::VanishingPoint { form, lines: [a, b] }) => {
+                let (Some(l1), Some(l2)) = (lines.get(*a), lines.get(*b)) else {
+                    return Err(Error::InvalidParameter {
+                        what: "vanishing point",
+                        reason: "line index out of range".into(),
+                    });
+                };
+                let view = |pose: &Pose, noise: &mut Option<(f64, &mut Lcg)>| -> Result<VanishingPointFeature> {
+                    let m1 = measured_line(cams, LineFeature::from_line3(pose, l1)?, noise)?;
+                    let m2 = measured_line(cams, LineFeature::from_line3(pose, l2)?, noise)?;
+                    VanishingPointFeature::from_lines(m1, m2, *form)
+                };
+                let s = view(&c_m_o, &mut current.noise)?;
+                let sd = view(&cd_m_oi, &mut desired.noise)?;
+                task.push(&s, &sd, sel)?;
             }
             (Geometry::Circle(c), FeatureFamily::Ellipse {}) => {
                 let s = measured_ellipse(cams, EllipseFeature::from_circle(&c_m_o, c)?, &mut current.noise)?;

@@ -55,6 +55,10 @@ pub const ALL: &[Builtin] = &[
         "2½D VS with θu and Z/Z* from the homography of the planar target (no 3D model): converges"
     ),
     builtin!("lines", "IBVS with the (ρ, θ) of 4 straight lines"),
+    builtin!(
+        "vanishing-point",
+        "Corridor following: a pan-tilt head servoes the vanishing point (x, y) of two floor edges"
+    ),
     builtin!("ellipse-circle", "IBVS with the ellipse moments of a circle (5 dof)"),
     builtin!("sphere", "IBVS with the sphere feature (xg, yg, a) (3 dof)"),
     builtin!("segments", "IBVS with the (xc, yc, l, α) of 4 segments"),

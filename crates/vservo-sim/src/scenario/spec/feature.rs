@@ -21,6 +21,8 @@ pub enum FeatureKind {
     Segment,
     /// One line `(ρ, θ)` per line of a `lines` target.
     Line,
+    /// The vanishing point of two lines of a `lines` target.
+    VanishingPoint,
     /// The ellipse `(xg, yg, n20, n11, n02)` of a `circle` or `sphere`.
     Ellipse,
     /// The sphere feature `(xg, yg, a)` of a `sphere`.
@@ -272,6 +274,16 @@ pub enum FeatureFamily {
     },
     /// One line `(ρ, θ)` per line of a `lines` target.
     Line {},
+    /// The vanishing point of two lines of a `lines` target (seed 000,
+    /// corridor following): `(x, y)`, `(1/ρ, α)` or `(arctan 1/ρ, α)`.
+    VanishingPoint {
+        /// The form (default `cartesian`).
+        #[serde(default, skip_serializing_if = "is_default")]
+        form: vservo_core::feature::VanishingPointForm,
+        /// The two lines of the target (default `[0, 1]`).
+        #[serde(default = "first_two", skip_serializing_if = "is_first_two")]
+        lines: [usize; 2],
+    },
     /// The ellipse `(xg, yg, n20, n11, n02)` of a `circle` or `sphere`.
     Ellipse {},
     /// The sphere feature `(xg, yg, a)` of a `sphere`.
@@ -309,6 +321,7 @@ impl FeatureFamily {
             FeatureFamily::Depth { .. } => FeatureKind::Depth,
             FeatureFamily::Segment { .. } => FeatureKind::Segment,
             FeatureFamily::Line {} => FeatureKind::Line,
+            FeatureFamily::VanishingPoint { .. } => FeatureKind::VanishingPoint,
             FeatureFamily::Ellipse {} => FeatureKind::Ellipse,
             FeatureFamily::Sphere {} => FeatureKind::Sphere,
             FeatureFamily::Cylinder {} => FeatureKind::Cylinder,
@@ -351,6 +364,14 @@ impl FeatureSpec {
 
 fn is_default<T: Default + PartialEq>(x: &T) -> bool {
     *x == T::default()
+}
+
+fn first_two() -> [usize; 2] {
+    [0, 1]
+}
+
+fn is_first_two(l: &[usize; 2]) -> bool {
+    *l == [0, 1]
 }
 
 fn is_zero_usize(x: &usize) -> bool {

@@ -12,7 +12,7 @@ pub fn accepted_targets(kind: FeatureKind) -> &'static [TargetKind] {
     match kind {
         F::Point | F::PixelPoint | F::Polar | F::Point3d | F::Depth => &[T::Points],
         F::Segment => &[T::Segments],
-        F::Line => &[T::Lines],
+        F::Line | F::VanishingPoint => &[T::Lines],
         F::Ellipse => &[T::Circle, T::Sphere],
         F::Sphere => &[T::Sphere],
         F::Cylinder => &[T::Cylinder],
@@ -37,6 +37,15 @@ pub fn component_names(f: &FeatureSpec) -> &'static [&'static str] {
             _ => &["xc", "yc", "l", "alpha"],
         },
         FeatureKind::Line => &["rho", "theta"],
+        FeatureKind::VanishingPoint => match f.family {
+            FeatureFamily::VanishingPoint { form: vservo_core::feature::VanishingPointForm::InversePolar, .. } => {
+                &["inv_rho", "alpha"]
+            }
+            FeatureFamily::VanishingPoint { form: vservo_core::feature::VanishingPointForm::AtanPolar, .. } => {
+                &["atan_inv_rho", "alpha"]
+            }
+            _ => &["x", "y"],
+        },
         FeatureKind::Ellipse => &["xg", "yg", "n20", "n11", "n02"],
         FeatureKind::Sphere => &["xg", "yg", "a"],
         FeatureKind::Cylinder => &["rho1", "theta1", "rho2", "theta2"],
@@ -54,7 +63,7 @@ pub fn component_names(f: &FeatureSpec) -> &'static [&'static str] {
 fn instances(f: &FeatureSpec, targets: &[TargetSpec]) -> usize {
     let Some(t) = targets.get(f.target) else { return 0 };
     match (&f.family, &t.shape) {
-        (FeatureFamily::Depth { .. }, _) => 1,
+        (FeatureFamily::Depth { .. } | FeatureFamily::VanishingPoint { .. }, _) => 1,
         (_, TargetShape::Points { points }) if f.kind() != FeatureKind::Moments => {
             if f.family.point().is_some() {
                 1
@@ -116,6 +125,20 @@ pub(super) fn check_feature(i: usize, f: &FeatureSpec, targets: &[TargetSpec]) -
         let n = points.len();
         if p >= n {
             return Err(issue(key("point"), format!("target {} has {n} point(s), numbered from 0; got {p}", f.target)));
+        }
+    }
+    if let (FeatureFamily::VanishingPoint { lines: [a, b], .. }, TargetShape::Lines { lines }) =
+        (&f.family, &target.shape)
+    {
+        let n = lines.len();
+        if a == b || *a >= n || *b >= n {
+            return Err(issue(
+                key("lines"),
+                format!(
+                    "needs two different lines of target {} (it has {n}, numbered from 0); got [{a}, {b}]",
+                    f.target
+                ),
+            ));
         }
     }
     if let DepthSpec::Constant(z) = f.family.depth() {
