@@ -226,3 +226,37 @@ fn the_vanishing_point_is_servoed_from_a_file() {
     let e = Scenario::from_toml(&base.replace("form = \"cartesian\"", "lines = [0, 0]"), "t").expect_err("refused");
     assert_eq!(e.key.as_deref(), Some("feature[0].lines"), "{e}");
 }
+
+/// Issue 10, "Any arm": an arm given by its DH table in the file; the
+/// UR5e's own table runs the UR5e built-in to round-off.
+#[test]
+fn an_arm_from_a_dh_table_runs_like_the_built_in_model() {
+    use vservo_sim::robot::SerialArm;
+    let base = text("arm-eye-in-hand");
+    let rows: Vec<String> = SerialArm::ur5e_table()
+        .iter()
+        .map(|j| {
+            format!(
+                "{{ a = {:?}, alpha_deg = {:?}, d = {:?}, theta_deg = {:?}, limits = [{:?}, {:?}] }}",
+                j.a,
+                j.alpha.to_degrees(),
+                j.d,
+                j.theta.to_degrees(),
+                j.limit.min.to_degrees(),
+                j.limit.max.to_degrees()
+            )
+        })
+        .collect();
+    let table = base.replace("model = \"ur5e\"", &format!("model = {{ dh = [{}] }}", rows.join(", ")));
+    assert_ne!(table, base);
+    let (a, b) = (run(&base), run(&table));
+    assert_eq!(a.outcome, Outcome::Converged);
+    assert_eq!((a.outcome, a.iterations), (b.outcome, b.iterations));
+    let d = (a.final_c_m_o.to_homogeneous() - b.final_c_m_o.to_homogeneous()).amax();
+    assert!(d < 1e-9, "final poses differ by {d}");
+    // a table of another length needs as many joint values
+    let short = table.replace("q0_deg = [0.0, -100.0, 100.0, -90.0, -90.0, 0.0]", "q0_deg = [0.0, -100.0, 100.0]");
+    let e = Scenario::from_toml(&short, "t").expect_err("refused");
+    assert_eq!(e.key.as_deref(), Some("robot.q0_deg"), "{e}");
+    assert!(e.message.contains("needs 6 joint values"), "{e}");
+}

@@ -2,7 +2,7 @@
 
 use crate::{
     EyeToHand, FreeCamera, Motion, PanTilt, Robot, SerialArm, SimError, Target, Unicycle, VelocityFrame,
-    scenario::{self, ArmModel, CameraModelKind, MotionSpec, RobotSpec, Scenario, TargetShape, TargetSpec},
+    scenario::{self, ArmSpec, CameraModelKind, MotionSpec, RobotSpec, Scenario, TargetShape, TargetSpec},
 };
 use nalgebra::{Point3, Vector3};
 use vservo_core::{
@@ -127,15 +127,22 @@ impl Cameras {
 /// target 0 (for eye-to-hand, the object is carried and the camera is
 /// placed instead).
 pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose), SimError> {
-    let arm = |model: ArmModel, q0: &[f64], speeds: &Option<Vec<f64>>| -> Result<SerialArm, SimError> {
-        let mut arm = match model {
-            ArmModel::Ur5e => SerialArm::ur5e(),
-            ArmModel::Puma560 => SerialArm::puma560(),
+    let arm = |model: &ArmSpec, q0: &[f64], speeds: &Option<Vec<f64>>| -> Result<SerialArm, SimError> {
+        let mut arm = model.build()?;
+        // Revolute joints in degrees, prismatic ones in metres.
+        let si = |values: &[f64], arm: &SerialArm| -> Vec<f64> {
+            values
+                .iter()
+                .zip(arm.joints())
+                .map(|(v, j)| if j.kind == crate::robot::JointKind::Prismatic { *v } else { v * DEG })
+                .collect()
         };
         if let Some(v) = speeds {
-            arm.set_max_velocities(&v.iter().map(|d| d * DEG).collect::<Vec<_>>())?;
+            let v = si(v, &arm);
+            arm.set_max_velocities(&v)?;
         }
-        arm.set_joint_positions(&q0.iter().map(|d| d * DEG).collect::<Vec<_>>())?;
+        let q = si(q0, &arm);
+        arm.set_joint_positions(&q)?;
         Ok(arm)
     };
     Ok(match &s.robot {
@@ -158,7 +165,7 @@ pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose)
             (Box::new(head), f_m_o)
         }
         RobotSpec::Arm { model, q0_deg, e_m_c, max_joint_speed_deg } => {
-            let mut a = arm(*model, q0_deg, max_joint_speed_deg)?;
+            let mut a = arm(model, q0_deg, max_joint_speed_deg)?;
             if let Some(p) = e_m_c {
                 a = a.with_camera(scenario_pose(p))?;
             }
@@ -166,7 +173,7 @@ pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose)
             (Box::new(a), f_m_o)
         }
         RobotSpec::EyeToHand { model, q0_deg, e_m_o, max_joint_speed_deg } => {
-            let a = arm(*model, q0_deg, max_joint_speed_deg)?;
+            let a = arm(model, q0_deg, max_joint_speed_deg)?;
             let e_m_o = e_m_o.as_ref().map(scenario_pose).unwrap_or_default();
             let f_m_o = a.f_m_e() * e_m_o;
             let f_m_c = f_m_o * c_m_o.inverse();

@@ -4,6 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
+mod arm;
 mod control;
 mod feature;
 mod image;
@@ -11,6 +12,7 @@ mod pose;
 mod target;
 mod transform;
 
+pub use arm::*;
 pub use control::*;
 pub use feature::*;
 pub use image::*;
@@ -163,16 +165,6 @@ pub enum BaseIntegrationSpec {
     Euler,
 }
 
-/// Built-in serial arm models.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ArmModel {
-    /// Universal Robots UR5e (standard DH).
-    Ur5e,
-    /// Unimation Puma 560 (Corke's standard DH).
-    Puma560,
-}
-
 /// `[robot]`: which robot and its limits.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -198,8 +190,8 @@ pub enum RobotSpec {
     },
     /// A 6-joint arm with the camera on its flange (eye-in-hand).
     Arm {
-        /// Arm model.
-        model: ArmModel,
+        /// Arm model: a built-in name or a DH table.
+        model: ArmSpec,
         /// Initial joint positions (°).
         q0_deg: Vec<f64>,
         /// Camera pose on the flange `e_m_c` (default identity).
@@ -211,8 +203,8 @@ pub enum RobotSpec {
     },
     /// A fixed camera watching the target carried by an arm (eye-to-hand).
     EyeToHand {
-        /// Arm model.
-        model: ArmModel,
+        /// Arm model: a built-in name or a DH table.
+        model: ArmSpec,
         /// Initial joint positions (°).
         q0_deg: Vec<f64>,
         /// Pose of the carried object on the flange `e_m_o`.

@@ -1,7 +1,7 @@
 //! Checks of `[robot]` and `[control]`.
 
 use super::{Check, finite, issue, positive};
-use crate::robot::{Robot, SerialArm};
+use crate::robot::Robot;
 use crate::scenario::spec::*;
 
 pub(super) fn check_robot(r: &RobotSpec) -> Check {
@@ -30,32 +30,30 @@ pub(super) fn check_robot(r: &RobotSpec) -> Check {
                 }
             }
         }
-        RobotSpec::Arm { q0_deg, max_joint_speed_deg, e_m_c: extra, .. }
-        | RobotSpec::EyeToHand { q0_deg, max_joint_speed_deg, e_m_o: extra, .. } => {
-            if q0_deg.len() != 6 {
-                return Err(issue("robot.q0_deg", format!("needs 6 joint values (°), got {}", q0_deg.len())));
+        RobotSpec::Arm { model, q0_deg, max_joint_speed_deg, e_m_c: extra }
+        | RobotSpec::EyeToHand { model, q0_deg, max_joint_speed_deg, e_m_o: extra } => {
+            let arm = model.build().map_err(|e| issue("robot.model", e.to_string()))?;
+            let n = arm.n_joints();
+            if q0_deg.len() != n {
+                return Err(issue(
+                    "robot.q0_deg",
+                    format!("needs {n} joint values (° for revolute joints, m for prismatic), got {}", q0_deg.len()),
+                ));
             }
             finite("robot.q0_deg", q0_deg)?;
-            let model = match r {
-                RobotSpec::Arm { model, .. } | RobotSpec::EyeToHand { model, .. } => *model,
-                _ => ArmModel::Ur5e,
-            };
-            let arm = match model {
-                ArmModel::Ur5e => SerialArm::ur5e(),
-                ArmModel::Puma560 => SerialArm::puma560(),
-            };
+            let prismatic = |j: usize| arm.joints()[j].kind == crate::robot::JointKind::Prismatic;
             for (j, (q, l)) in q0_deg.iter().zip(arm.joint_limits()).enumerate() {
-                let (lo, hi) = (l.min.to_degrees(), l.max.to_degrees());
+                let (lo, hi) = if prismatic(j) { (l.min, l.max) } else { (l.min.to_degrees(), l.max.to_degrees()) };
                 if !(lo - 1e-9..=hi + 1e-9).contains(q) {
                     return Err(issue(
                         "robot.q0_deg",
-                        format!("joint {j} at {q}° is outside the {} limits [{lo:.1}, {hi:.1}]°", arm.name()),
+                        format!("joint {j} at {q} is outside the {} limits [{lo:.1}, {hi:.1}]", arm.name()),
                     ));
                 }
             }
             if let Some(m) = max_joint_speed_deg {
-                if m.len() != 6 {
-                    return Err(issue("robot.max_joint_speed_deg", format!("needs 6 values (°/s), got {}", m.len())));
+                if m.len() != n {
+                    return Err(issue("robot.max_joint_speed_deg", format!("needs {n} values (°/s), got {}", m.len())));
                 }
                 for v in m {
                     positive("robot.max_joint_speed_deg", *v)?;
