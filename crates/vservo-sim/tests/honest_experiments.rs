@@ -260,3 +260,24 @@ fn an_arm_from_a_dh_table_runs_like_the_built_in_model() {
     assert_eq!(e.key.as_deref(), Some("robot.q0_deg"), "{e}");
     assert!(e.message.contains("needs 6 joint values"), "{e}");
 }
+
+/// Issue 10, "Any arm": the hand-eye transform the controller believes can
+/// differ from the true one (a calibration error): the law uses the
+/// estimated `c_J`.
+#[test]
+fn a_hand_eye_error_changes_the_law_not_the_camera() {
+    let base = text("arm-eye-in-hand");
+    let exact = run(&base);
+    let same = run(&base.replace("kind = \"arm\"\n", "kind = \"arm\"\nestimated_e_m_c = { t = [0.0, 0.0, 0.0] }\n"));
+    assert_eq!(norms(&same), norms(&exact), "the true transform changes nothing");
+    let wrong = base.replace(
+        "kind = \"arm\"\n",
+        "kind = \"arm\"\nestimated_e_m_c = { t = [0.01, 0.0, 0.02], tu_deg = [0.0, 5.0, 0.0] }\n",
+    );
+    let r = run(&wrong);
+    assert_eq!(r.outcome, Outcome::Converged, "IBVS is robust to a 5° hand-eye error: {}", r.message);
+    assert_ne!(norms(&r), norms(&exact));
+    // the camera reaches the same image goal, hence the same pose
+    let d = (r.final_c_m_o.to_homogeneous() - exact.final_c_m_o.to_homogeneous()).amax();
+    assert!(d < 1e-5, "{d}");
+}

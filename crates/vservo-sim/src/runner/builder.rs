@@ -85,6 +85,7 @@ impl<'a> SimulationBuilder<'a> {
         let geometry = scenario.targets.iter().map(world::geometry).collect::<Result<Vec<_>, _>>()?;
         let o0_m_oi: Vec<Pose> =
             scenario.targets.iter().map(|t| t.pose.as_ref().map(world::scenario_pose).unwrap_or_default()).collect();
+        let self_robot_given = self.robot.is_some();
         let (robot, f_m_o0) = match self.robot {
             Some(robot) => {
                 // The target is carried (eye-to-hand) or placed where the
@@ -152,6 +153,7 @@ impl<'a> SimulationBuilder<'a> {
             pose_source,
             estimated_c_m_o: vec![Pose::identity(); n_targets],
             camera,
+            controller_arm: if self_robot_given { None } else { world::controller_arm(scenario)? },
         })
     }
 }

@@ -214,6 +214,9 @@ pub struct Simulation {
     pose_source: Option<pose_source::PoseSource>,
     estimated_c_m_o: Vec<Pose>,
     camera: Option<CameraLoop>,
+    /// The arm with the estimated hand-eye transform (`estimated_e_m_c`),
+    /// whose `c_J` the law uses.
+    controller_arm: Option<crate::SerialArm>,
 }
 
 impl Simulation {
@@ -502,7 +505,13 @@ impl Simulation {
             }
             // 3. Control law.
             if !free {
-                self.robot.camera_jacobian(&mut self.jacobian)?;
+                match &mut self.controller_arm {
+                    Some(model) => {
+                        model.set_joint_positions(self.robot.joint_positions())?;
+                        model.camera_jacobian(&mut self.jacobian)?;
+                    }
+                    None => self.robot.camera_jacobian(&mut self.jacobian)?,
+                }
                 self.servo.set_robot_jacobian(&Matrix6::identity(), &self.jacobian)?;
             }
             let out = match &mut self.secondary {

@@ -164,7 +164,7 @@ pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose)
             let f_m_o = head.f_m_c() * *c_m_o;
             (Box::new(head), f_m_o)
         }
-        RobotSpec::Arm { model, q0_deg, e_m_c, max_joint_speed_deg } => {
+        RobotSpec::Arm { model, q0_deg, e_m_c, max_joint_speed_deg, .. } => {
             let mut a = arm(model, q0_deg, max_joint_speed_deg)?;
             if let Some(p) = e_m_c {
                 a = a.with_camera(scenario_pose(p))?;
@@ -200,6 +200,14 @@ pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose)
             (Box::new(u), f_m_o)
         }
     })
+}
+
+/// The arm the controller believes when `[robot] estimated_e_m_c` differs
+/// from the true hand-eye transform: the same arm with the estimated
+/// camera, whose camera Jacobian the law uses (`None` otherwise).
+pub fn controller_arm(s: &Scenario) -> Result<Option<SerialArm>, SimError> {
+    let RobotSpec::Arm { model, estimated_e_m_c: Some(p), .. } = &s.robot else { return Ok(None) };
+    Ok(Some(model.build()?.with_camera(scenario_pose(p))?))
 }
 
 /// A pose from its scenario form.

@@ -197,6 +197,11 @@ pub enum RobotSpec {
         /// Camera pose on the flange `e_m_c` (default identity).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         e_m_c: Option<PoseSpec>,
+        /// The hand-eye transform the controller believes (a calibration
+        /// error): its camera Jacobian `c_J` is computed with it; default
+        /// the true `e_m_c`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        estimated_e_m_c: Option<PoseSpec>,
         /// Joint speed limits (°/s), one per joint (default: the model's).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max_joint_speed_deg: Option<Vec<f64>>,

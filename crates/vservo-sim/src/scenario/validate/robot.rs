@@ -30,7 +30,7 @@ pub(super) fn check_robot(r: &RobotSpec) -> Check {
                 }
             }
         }
-        RobotSpec::Arm { model, q0_deg, max_joint_speed_deg, e_m_c: extra }
+        RobotSpec::Arm { model, q0_deg, max_joint_speed_deg, e_m_c: extra, .. }
         | RobotSpec::EyeToHand { model, q0_deg, max_joint_speed_deg, e_m_o: extra } => {
             let arm = model.build().map_err(|e| issue("robot.model", e.to_string()))?;
             let n = arm.n_joints();
@@ -62,6 +62,9 @@ pub(super) fn check_robot(r: &RobotSpec) -> Check {
             if let Some(p) = extra {
                 let k = if matches!(r, RobotSpec::Arm { .. }) { "robot.e_m_c" } else { "robot.e_m_o" };
                 super::check_pose_spec(k, p)?;
+            }
+            if let RobotSpec::Arm { estimated_e_m_c: Some(p), .. } = r {
+                super::check_pose_spec("robot.estimated_e_m_c", p)?;
             }
         }
         RobotSpec::Unicycle { pan, pan0_deg, e_m_c, max_speed, .. } => {
