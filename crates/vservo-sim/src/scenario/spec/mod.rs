@@ -201,7 +201,7 @@ pub enum RobotSpec {
         /// error): its camera Jacobian `c_J` is computed with it; default
         /// the true `e_m_c`.
         #[serde(default, skip_serializing_if = "Option::is_none")]
-        estimated_e_m_c: Option<PoseSpec>,
+        estimated_e_m_c: Option<Box<PoseSpec>>,
         /// Joint speed limits (°/s), one per joint (default: the model's).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max_joint_speed_deg: Option<Vec<f64>>,
