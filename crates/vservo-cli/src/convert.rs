@@ -45,7 +45,8 @@ pub fn unique_names(names: &[&str]) -> Vec<String> {
 /// The report's data for the run `result` of `sim` (built from `scenario`,
 /// whose text is `text`). Without a recording only the summary is filled.
 pub fn run_data(sim: &Simulation, scenario: &Scenario, text: &str, result: &RunResult) -> RunData {
-    let image = sim.cameras().image;
+    // (0, 0): an unbounded image (the plot then draws no border).
+    let image = sim.cameras().image.unwrap_or(vservo::core::camera::ImageSize::new(0, 0));
     let mut data = RunData {
         name: scenario.name.clone(),
         scenario_toml: text.to_string(),

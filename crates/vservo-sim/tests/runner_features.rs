@@ -274,7 +274,7 @@ fn analysis_and_accessors() {
     let mut sim = Simulation::new(&s).expect("builds");
     assert_eq!(sim.tracked_points(), 4);
     assert_eq!(sim.scenario().name, "ibvs-4-points");
-    assert_eq!(sim.cameras().image.width, 640);
+    assert_eq!(sim.cameras().image.expect("bounded").width, 640);
     let desired = sim.desired_image_points();
     let [u, v] = desired[0].expect("visible");
     assert!((u - (320.0 - 800.0 * 0.1 / 0.75)).abs() < 1e-9 && (v - (240.0 - 800.0 * 0.1 / 0.75)).abs() < 1e-9);

@@ -112,7 +112,11 @@ impl CameraLoop {
             noise_sigma: spec.noise_sigma,
         };
         let renderer = Renderer::new(settings, scenario.noise.seed)?;
-        let frame = GrayImage::new(cams.image.width, cams.image.height)?;
+        let size = cams.image.ok_or(SimError::InvalidParameter {
+            what: "image",
+            reason: "a rendered frame needs a finite image (width and height in pixels)",
+        })?;
+        let frame = GrayImage::new(size.width, size.height)?;
         let empty = ImageMeasurements { dots: vec![Vec::new(); geometry.len()], moments: None };
         let measurer = match tracker.kind {
             TrackerKind::Dots => {

@@ -42,10 +42,15 @@ fn measure_point(cams: &Cameras, p: Vector2<f64>, noise: &mut Option<(f64, &mut 
 }
 
 /// The image rectangle in true normalised coordinates (distortion
-/// ignored: it only bounds where samples are taken).
-fn normalised_bounds(cams: &Cameras) -> (Vector2<f64>, Vector2<f64>) {
+/// ignored: it only bounds where samples are taken). An unbounded image
+/// samples the 2×2 square centred on `foot`, the line's point closest to
+/// the optical axis.
+fn normalised_bounds(cams: &Cameras, foot: Vector2<f64>) -> (Vector2<f64>, Vector2<f64>) {
     let c = &cams.truth;
-    let (w, h) = (f64::from(cams.image.width), f64::from(cams.image.height));
+    let Some(size) = cams.image else {
+        return (foot - Vector2::new(1.0, 1.0), foot + Vector2::new(1.0, 1.0));
+    };
+    let (w, h) = (f64::from(size.width), f64::from(size.height));
     let lo = Vector2::new((-0.5 - c.u0) / c.px, (-0.5 - c.v0) / c.py);
     let hi = Vector2::new((w - 0.5 - c.u0) / c.px, (h - 0.5 - c.v0) / c.py);
     (lo, hi)
@@ -60,7 +65,7 @@ pub fn measure_line(cams: &Cameras, exact: ImageLine, noise: &mut Option<(f64, &
     let p0 = Vector2::new(c, s) * exact.rho;
     let d = Vector2::new(-s, c);
     // Liang–Barsky clipping of p0 + t d to the image rectangle.
-    let (lo, hi) = normalised_bounds(cams);
+    let (lo, hi) = normalised_bounds(cams, p0);
     let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
     for k in 0..2 {
         if d[k].abs() < 1e-15 {
@@ -144,7 +149,7 @@ mod tests {
 
     fn cams(estimated: PinholeCamera) -> Cameras {
         let truth = PinholeCamera::new(800.0, 800.0, 320.0, 240.0).expect("valid");
-        Cameras { truth, estimated, xi: 0.0, image: ImageSize::new(640, 480) }
+        Cameras { truth, estimated, xi: 0.0, image: Some(ImageSize::new(640, 480)) }
     }
 
     #[test]

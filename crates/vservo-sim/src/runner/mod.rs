@@ -359,7 +359,7 @@ impl Simulation {
             for (j, (i, p)) in self.tracked.iter().enumerate() {
                 let c_p = self.c_m_o[*i].transform_point(p);
                 match self.cams.project(&c_p) {
-                    Ok((u, v)) if self.cams.image.contains(u, v) => pixels[j] = Some([u, v]),
+                    Ok((u, v)) if self.cams.in_image(u, v) => pixels[j] = Some([u, v]),
                     Ok((u, v)) => {
                         pixels[j] = Some([u, v]);
                         left.get_or_insert_with(|| format!("point {j} left the image at ({u:.1}, {v:.1}) px"));

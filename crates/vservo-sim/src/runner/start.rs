@@ -17,7 +17,7 @@ impl Simulation {
         for (j, (i, p)) in self.tracked.iter().enumerate() {
             let c_p = poses[*i].transform_point(p);
             match self.cams.project(&c_p) {
-                Ok((u, v)) if self.cams.image.contains(u, v) => {}
+                Ok((u, v)) if self.cams.in_image(u, v) => {}
                 Ok((u, v)) => return Ok(Some(format!("point {j} starts outside the image at ({u:.1}, {v:.1}) px"))),
                 Err(e) => return Ok(Some(format!("point {j} cannot be seen at the start: {e}"))),
             }

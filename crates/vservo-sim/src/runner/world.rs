@@ -91,8 +91,8 @@ pub struct Cameras {
     pub estimated: PinholeCamera,
     /// Mirror parameter ξ of the unified model (0 for a pinhole).
     pub xi: f64,
-    /// Image size.
-    pub image: ImageSize,
+    /// Image size; `None` for an unbounded image (`width = "unbounded"`).
+    pub image: Option<ImageSize>,
 }
 
 impl Cameras {
@@ -108,7 +108,16 @@ impl Cameras {
         if xi != 0.0 {
             UnifiedCamera::new(xi, truth)?;
         }
-        Ok(Self { truth, estimated, xi, image: ImageSize::new(c.width, c.height) })
+        Ok(Self { truth, estimated, xi, image: c.image_size() })
+    }
+
+    /// `true` when the pixel `(u, v)` is on the sensor (always, for an
+    /// unbounded image, unless `u` or `v` is not finite).
+    pub fn in_image(&self, u: f64, v: f64) -> bool {
+        match &self.image {
+            Some(size) => size.contains(u, v),
+            None => u.is_finite() && v.is_finite(),
+        }
     }
 
     /// True pixel coordinates of a camera-frame point (unified model when

@@ -53,13 +53,14 @@ impl Scenario {
                 });
             }
         }
-        let size = f64::from(self.camera.width.min(self.camera.height));
-        if self.noise.pixel_sigma > 0.05 * size {
+        if let Some(image) = self.camera.image_size()
+            && self.noise.pixel_sigma > 0.05 * f64::from(image.width.min(image.height))
+        {
             w.push(Warning {
                 key: "noise.pixel_sigma".into(),
                 message: format!(
                     "{} px of noise on a {}x{} image: the measurements are mostly noise, ‖e‖ may never fall below the stop error",
-                    self.noise.pixel_sigma, self.camera.width, self.camera.height
+                    self.noise.pixel_sigma, image.width, image.height
                 ),
             });
         }

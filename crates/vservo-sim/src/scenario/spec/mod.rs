@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 mod arm;
 mod control;
+mod extent;
 mod feature;
 mod image;
 mod pose;
@@ -14,6 +15,7 @@ mod transform;
 
 pub use arm::*;
 pub use control::*;
+pub use extent::*;
 pub use feature::*;
 pub use image::*;
 pub use pose::*;
@@ -123,10 +125,12 @@ pub struct CameraSpec {
     pub u0: f64,
     /// Principal point ordinate (px).
     pub v0: f64,
-    /// Image width (px).
-    pub width: u32,
-    /// Image height (px).
-    pub height: u32,
+    /// Image width (px), or `"unbounded"` (no border).
+    pub width: ImageExtent,
+    /// Image height (px), or `"unbounded"`; may be left out when the width
+    /// is unbounded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub height: Option<ImageExtent>,
     /// Radial distortion, undistorted → distorted (default 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub kud: f64,
@@ -136,6 +140,17 @@ pub struct CameraSpec {
     /// Mirror parameter ξ of the unified model (default 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub xi: f64,
+}
+
+impl CameraSpec {
+    /// The image size, `None` for an unbounded image (or a bounded width
+    /// without a height, which `check` refuses).
+    pub fn image_size(&self) -> Option<vservo_core::camera::ImageSize> {
+        match (self.width, self.height) {
+            (ImageExtent::Pixels(w), Some(ImageExtent::Pixels(h))) => Some(vservo_core::camera::ImageSize::new(w, h)),
+            _ => None,
+        }
+    }
 }
 
 fn is_zero(x: &f64) -> bool {

@@ -84,8 +84,21 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
     positive("camera.py", c.py)?;
     finite("camera.u0", &[c.u0])?;
     finite("camera.v0", &[c.v0])?;
-    if c.width == 0 || c.height == 0 {
-        return Err(issue("camera.width", "image width and height must be at least 1 px"));
+    match (c.width, c.height) {
+        (ImageExtent::Pixels(w), Some(ImageExtent::Pixels(h))) => {
+            if w == 0 || h == 0 {
+                return Err(issue("camera.width", "image width and height must be at least 1 px"));
+            }
+        }
+        (ImageExtent::Pixels(_), None) => return Err(issue("camera.height", "missing: the image height (px)")),
+        (ImageExtent::Unbounded, None | Some(ImageExtent::Unbounded)) => {
+            if s.image.is_some() {
+                return Err(issue("image", "a rendered frame needs a finite image: give width and height in pixels"));
+            }
+        }
+        _ => {
+            return Err(issue("camera.height", "an image is unbounded in both directions or in none"));
+        }
     }
     finite("camera.kud", &[c.kud, c.kdu])?;
     non_negative("camera.xi", c.xi)?;
