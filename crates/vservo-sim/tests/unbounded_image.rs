@@ -62,8 +62,9 @@ fn unbounded_image_is_checked() {
     // A rendered frame needs a finite image.
     refuse(&unbounded(&text("ibvs-4-points-images")), "image");
     // Both spellings of an unbounded image are accepted and kept.
-    let s = Scenario::from_toml(&unbounded(&base).replace("\"unbounded\"", "\"unbounded\"\nheight = \"unbounded\""), "t")
-        .expect("valid");
+    let s =
+        Scenario::from_toml(&unbounded(&base).replace("\"unbounded\"", "\"unbounded\"\nheight = \"unbounded\""), "t")
+            .expect("valid");
     assert!(s.camera.image_size().is_none());
     assert!(s.to_toml().contains("width = \"unbounded\""));
 }

@@ -393,7 +393,11 @@ fn pose_table_is_checked() {
     assert_eq!(s.pose, PoseSourceSpec::Estimated { method: PoseMethodSpec::Vvs, ransac_threshold_px: None });
     // The default, written out, is the true pose; it takes no other key.
     let truth = PBVS.replace("source = \"estimated\"\nmethod = \"vvs\"", "source = \"true\"");
-    assert!(Scenario::from_toml(&truth, "ok.toml").expect("valid").pose.is_true());
+    // ... and pixel noise then reaches no feature: refused.
+    let e = err(&truth);
+    assert_eq!(e.key.as_deref(), Some("noise.pixel_sigma"), "{e}");
+    let exact = truth.replace("seed = 11\npixel_sigma = 0.5\n", "");
+    assert!(Scenario::from_toml(&exact, "ok.toml").expect("valid").pose.is_true());
     let e = err(&PBVS.replace("source = \"estimated\"", "source = \"true\""));
     assert!(e.message.contains("method"), "{e}");
     // A RANSAC threshold with another method.

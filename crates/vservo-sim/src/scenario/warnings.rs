@@ -53,6 +53,13 @@ impl Scenario {
                 });
             }
         }
+        let image_noise = self.image.as_ref().is_some_and(|i| i.noise_sigma > 0.0);
+        if self.noise.seed != 0 && self.noise.pixel_sigma == 0.0 && !image_noise {
+            w.push(Warning {
+                key: "noise.seed".into(),
+                message: "nothing in this scenario is random (no pixel_sigma, no [image] noise_sigma): the seed has no effect".into(),
+            });
+        }
         if let Some(image) = self.camera.image_size()
             && self.noise.pixel_sigma > 0.05 * f64::from(image.width.min(image.height))
         {
@@ -105,5 +112,13 @@ mod tests {
             let s = Scenario::from_toml(b.text, b.name).expect("valid");
             assert!(s.warnings().is_empty(), "{}: {:?}", b.name, s.warnings());
         }
+    }
+
+    #[test]
+    fn a_seed_with_nothing_random_is_warned_about() {
+        let w = example("gain = 0.5\n[noise]\nseed = 4").warnings();
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert_eq!(w[0].key, "noise.seed");
+        assert!(example("gain = 0.5\n[noise]\nseed = 4\npixel_sigma = 0.3").warnings().is_empty());
     }
 }

@@ -2,6 +2,7 @@
 //! kinds they are given with, targets in front of the camera. Each problem
 //! names its key path; `locate` turns it into a line.
 
+mod effect;
 mod feature;
 mod image;
 mod pose;
@@ -245,6 +246,7 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
     }
     check_pose(s)?;
     check_image(s)?;
+    effect::check_effects(s)?;
     if let Some(w) = &s.sweep {
         non_negative("sweep.translation", w.translation)?;
         non_negative("sweep.rotation_deg", w.rotation_deg)?;

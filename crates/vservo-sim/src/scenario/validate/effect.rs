@@ -1,0 +1,122 @@
+//! Settings that are valid on their own but would have no effect on this
+//! scenario's run: refused with the reason, so that a study never
+//! believes it varied something it did not (issue 10, "`check` never
+//! accepts a key that the run ignores"). The audit
+//! `tests/no_ignored_keys.rs` mutates every built-in scenario by every
+//! setting and fails on an accepted setting that leaves the run unchanged.
+//! (A `[noise] seed` with nothing random only gets a warning: a
+//! `--compare noise.pixel_sigma=0,0.5` grid keeps its seed in every
+//! variant.)
+
+use super::{Check, issue};
+use crate::scenario::spec::*;
+
+/// The structural no-effect rules.
+pub(super) fn check_effects(s: &Scenario) -> Check {
+    if s.control.feed_forward == FeedForwardSpec::Known && s.targets.iter().all(|t| t.motion.is_none()) {
+        return Err(issue(
+            "control.feed_forward",
+            "\"known\" compensates the target's motion, but no [[target]] has a motion: it has no effect",
+        ));
+    }
+    // (Robots other than the free camera are refused by `validate`.)
+    if s.control.saturation != SaturationSpec::default()
+        && matches!(s.robot, RobotSpec::FreeCamera { max_linear_speed: None, max_angular_speed_deg: None })
+    {
+        return Err(issue(
+            "control.saturation",
+            "the rule scales the screw by the speed limits, and [robot] sets none (max_linear_speed, max_angular_speed_deg): it has no effect",
+        ));
+    }
+    if let Some(i) = s.features.iter().position(|f| f.family.depth() != DepthSpec::Current)
+        && s.control.interaction == InteractionChoice::Desired
+    {
+        return Err(issue(
+            format!("feature[{i}].depth"),
+            "the depth of the current L, but interaction = \"desired\" uses only L* (computed at the desired depth): it has no effect",
+        ));
+    }
+    if let Some(img) = &s.image
+        && img.dot_radius != 0.01
+        && s.targets.iter().all(|t| t.kind() != TargetKind::Points)
+    {
+        return Err(issue(
+            "image.dot_radius",
+            "dots are drawn for `points` targets only, and there is none: it has no effect",
+        ));
+    }
+    if matches!(s.robot, RobotSpec::PanTilt { .. })
+        && let Some(i) = s.features.iter().position(|f| f.family.depth() != DepthSpec::Current)
+    {
+        return Err(issue(
+            format!("feature[{i}].depth"),
+            "a pan-tilt head only rotates the camera, and the rotation columns of L do not depend on depth: the setting has no effect",
+        ));
+    }
+    let from_image = s
+        .features
+        .iter()
+        .any(|f| !matches!(f.kind(), FeatureKind::Translation | FeatureKind::ThetaU | FeatureKind::Point3d));
+    if !from_image && s.pose.is_true() {
+        let key = if s.noise.pixel_sigma > 0.0 {
+            Some("noise.pixel_sigma")
+        } else if s.noise.estimated_camera.is_some() {
+            Some("noise.estimated_camera")
+        } else {
+            None
+        };
+        if let Some(key) = key {
+            return Err(issue(
+                key,
+                "every feature comes from the true pose ([pose] source = \"true\"), none from the image: pixel noise and intrinsics have no effect (use [pose] source = \"estimated\")",
+            ));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::{Scenario, builtin};
+
+    fn refused(name: &str, edit: impl Fn(&str) -> String, key: &str) {
+        let text = edit(builtin::get(name).expect("built in").text);
+        let e = Scenario::from_toml(&text, "test").expect_err("refused");
+        assert!(e.to_string().contains(key), "{e}");
+        assert!(e.to_string().contains("no effect"), "a reason: {e}");
+    }
+
+    #[test]
+    fn settings_without_effect_are_refused_with_the_reason() {
+        refused("ibvs-4-points", |t| t.replace("[control]", "[control]\nfeed_forward = \"known\""), "feed_forward");
+        refused(
+            "ibvs-local-minimum",
+            |t| t.replace("[control]", "[control]\nsaturation = \"scale-components\""),
+            "control.saturation",
+        );
+        refused(
+            "pan-tilt-tracking-p",
+            |t| t.replace("kind = \"point\"", "kind = \"point\"\ndepth = { constant = 0.5 }"),
+            "depth",
+        );
+        refused(
+            "ibvs-4-points-desired",
+            |t| t.replace("kind = \"point\"", "kind = \"point\"\ndepth = { constant = 0.5 }"),
+            "depth",
+        );
+        refused("pbvs-cdtc-tu", |t| format!("{t}\n[noise]\npixel_sigma = 0.5\n"), "noise.pixel_sigma");
+        refused("moments-images", |t| t.replace("[image]", "[image]\ndot_radius = 0.02"), "image.dot_radius");
+    }
+
+    #[test]
+    fn the_same_settings_are_accepted_where_they_act() {
+        let ok = |name: &str, edit: &dyn Fn(&str) -> String| {
+            let text = edit(builtin::get(name).expect("built in").text);
+            Scenario::from_toml(&text, "test").unwrap_or_else(|e| panic!("{name}: {e}"));
+        };
+        ok("ibvs-4-points", &|t| format!("{t}\n[noise]\nseed = 3\npixel_sigma = 0.5\n"));
+        ok("pan-tilt-tracking-known", &|t| t.to_string());
+        ok("ibvs-4-points-saturated", &|t| t.to_string());
+        ok("pbvs-estimated", &|t| t.to_string());
+    }
+}
