@@ -2,17 +2,15 @@
 //! for the reference tasks: 4-point IBVS, PBVS (cd_t_c, θu) and the six
 //! moment features; and of the control law alone on a built task.
 
+mod workloads;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Point3, Vector3};
 use std::hint::black_box;
 use vservo_core::{
     Pose, ThetaU,
     control::{FreeCamera, InteractionChoice, Level, PriorityStack, Selection, Servo, StackConfig, Task},
-    feature::{
-        InvariantChoice, MomentKind, MomentNormalization, Moments, PointFeature, SixMomentFeatures, ThetaUFeature,
-        ThetaUKind, TranslationFeature,
-    },
-    primitive::{ImagePolygon, InverseDepthPlane, PlanarPolygon},
+    feature::{PointFeature, ThetaUFeature, ThetaUKind, TranslationFeature},
 };
 
 fn square() -> [Point3<f64>; 4] {
@@ -101,36 +99,11 @@ fn bench_pbvs(c: &mut Criterion) {
 }
 
 fn bench_moments(c: &mut Criterion) {
-    let c_m_o = Pose::new(Vector3::new(0.05, -0.03, 0.9), ThetaU::from_degrees(8.0, -6.0, 30.0));
-    let cd_m_o = Pose::from_translation(Vector3::new(0.0, 0.0, 0.5));
-    let rectangle = PlanarPolygon::new(vec![
-        Point3::new(-0.15, -0.1, 0.0),
-        Point3::new(0.15, -0.1, 0.0),
-        Point3::new(0.15, 0.1, 0.0),
-        Point3::new(-0.15, 0.1, 0.0),
-    ])
-    .expect("valid polygon");
-    let kind = MomentKind::Region;
-    let norm = MomentNormalization::from_desired_polygon(&cd_m_o, &rectangle, kind).expect("valid");
-    let desired =
-        SixMomentFeatures::from_polygon(&cd_m_o, &rectangle, kind, &norm, InvariantChoice::Symmetric).expect("defined");
-    let mut image = ImagePolygon { vertices: Vec::with_capacity(8), plane: InverseDepthPlane::default() };
-    let mut moments = Moments::new(vservo_core::feature::SIX_FEATURES_ORDER).expect("valid order");
-    let mut task = Task::with_capacity(6);
-    let mut servo = Servo::builder().lambda(0.5).build().expect("valid");
-    c.bench_function("control/6 moments (features + task + law)", |b| {
-        b.iter(|| {
-            rectangle.project_into(black_box(&c_m_o), &mut image).expect("visible");
-            moments.fill_region(&image.vertices).expect("non-degenerate");
-            let s = SixMomentFeatures::from_moments(&moments, &image.plane, &norm, InvariantChoice::Symmetric)
-                .expect("defined");
-            task.clear();
-            task.push(&s, &desired, Selection::all()).expect("finite");
-            *servo.compute(&task).expect("ok").velocity()
-        })
-    });
+    let mut w = workloads::MomentsWorkload::new();
+    c.bench_function("control/6 moments (features + task + law)", |b| b.iter(|| w.step()));
+    let (task, servo) = (&w.task, &mut w.servo);
     c.bench_function("control/6 moments, law only", |b| {
-        b.iter(|| *servo.compute(black_box(&task)).expect("ok").velocity())
+        b.iter(|| *servo.compute(black_box(task)).expect("ok").velocity())
     });
 }
 

@@ -14,13 +14,15 @@
 //! stack centring point + 4 points, law only), `none` (set-up only, to
 //! subtract).
 
+#[path = "../benches/workloads/mod.rs"]
+mod workloads;
+
 use nalgebra::{Point3, Vector3};
 use std::hint::black_box;
 use vservo_core::{
     Pose, ThetaU,
     control::{FreeCamera, Level, PriorityStack, Selection, Servo, StackConfig, Task},
-    feature::{InvariantChoice, MomentKind, MomentNormalization, Moments, PointFeature, SixMomentFeatures},
-    primitive::{ImagePolygon, InverseDepthPlane, PlanarPolygon},
+    feature::PointFeature,
 };
 
 fn main() {
@@ -94,32 +96,6 @@ fn main() {
 
 /// The `control/6 moments (features + task + law)` bench, `count` times.
 fn moments(count: usize) -> f64 {
-    let c_m_o = Pose::new(Vector3::new(0.05, -0.03, 0.9), ThetaU::from_degrees(8.0, -6.0, 30.0));
-    let cd_m_o = Pose::from_translation(Vector3::new(0.0, 0.0, 0.5));
-    let rectangle = PlanarPolygon::new(vec![
-        Point3::new(-0.15, -0.1, 0.0),
-        Point3::new(0.15, -0.1, 0.0),
-        Point3::new(0.15, 0.1, 0.0),
-        Point3::new(-0.15, 0.1, 0.0),
-    ])
-    .expect("valid polygon");
-    let kind = MomentKind::Region;
-    let norm = MomentNormalization::from_desired_polygon(&cd_m_o, &rectangle, kind).expect("valid");
-    let desired =
-        SixMomentFeatures::from_polygon(&cd_m_o, &rectangle, kind, &norm, InvariantChoice::Symmetric).expect("defined");
-    let mut image = ImagePolygon { vertices: Vec::with_capacity(8), plane: InverseDepthPlane::default() };
-    let mut moments = Moments::new(vservo_core::feature::SIX_FEATURES_ORDER).expect("valid order");
-    let mut task = Task::with_capacity(6);
-    let mut servo = Servo::builder().lambda(0.5).build().expect("valid");
-    let mut acc = 0.0;
-    for _ in 0..count {
-        rectangle.project_into(black_box(&c_m_o), &mut image).expect("visible");
-        moments.fill_region(&image.vertices).expect("non-degenerate");
-        let s = SixMomentFeatures::from_moments(&moments, &image.plane, &norm, InvariantChoice::Symmetric)
-            .expect("defined");
-        task.clear();
-        task.push(&s, &desired, Selection::all()).expect("finite");
-        acc += servo.compute(&task).expect("ok").velocity()[0];
-    }
-    acc
+    let mut w = workloads::MomentsWorkload::new();
+    (0..count).map(|_| w.step()[0]).sum()
 }
