@@ -17,9 +17,29 @@
 //! does not depend on levels `≥ i`). Adding or removing a task makes the
 //! command jump; the continuity term of Mansard & Chaumette (2007) removes
 //! the jump.
+//!
+//! Each level tracks a moving target as [`Servo`](super::Servo) does
+//! (seed 000, "Target tracking", "PI controller", "Target tracking by
+//! estimating the target velocity"): its reference rate becomes
+//!
+//! ```text
+//! ė_i* = −λ_i e_i − ∂ê_i/∂t,   ∂ê_i/∂t = known_i + I_i + x̂_i,
+//! u_i  = u_{i−1} + (Ĵ_i P_{i−1})⁺ (ė_i* − Ĵ_i u_{i−1}),
+//! ```
+//!
+//! with `known_i` the known target motion of level `i`
+//! ([`PriorityStack::set_target_motion`]), `I_i` its integral term
+//! (`I_{k+1} = I_k + μ_i e_{i,k}`, [`Level::integral`]) and `x̂_i` the
+//! Kalman estimate ([`TargetMotion::Estimated`]) of
+//! `(e_{i,k} − e_{i,k−1})/Δt − Ĵ_i u_{k−1}`, one [`TargetMotionFilter`] per
+//! level. Since `Ĵ_i u = ė_i* ` whenever level `i` keeps the rank it needs,
+//! each level's closed loop is `ė_i = −λ_i e_i + (∂e_i/∂t − ∂ê_i/∂t)`, and the
+//! compensation of a lower level still lives in the null space of the
+//! levels above it.
 
 use super::{
-    InteractionChoice, InverseMethod, JacobiSvd, Mounting, Saturation, SecondaryTask, Task,
+    InteractionChoice, InverseMethod, JacobiSvd, Mounting, Saturation, SecondaryTask, TargetMotion,
+    TargetMotionFilter, Task,
     command::{apply_secondary, finish_command},
     continuity::Transition,
     gain::Gain,
@@ -29,8 +49,8 @@ use super::{
 use crate::{Error, Result, Screw};
 use nalgebra::{DMatrix, Dim, Matrix, Matrix6, RawStorage};
 
-/// One level of a [`PriorityStack`]: a task with its own gain and
-/// interaction-matrix choice.
+/// One level of a [`PriorityStack`]: a task with its own gain,
+/// interaction-matrix choice, integral term and target-motion handling.
 #[derive(Debug, Clone, Copy)]
 pub struct Level<'a> {
     /// The task of this level.
@@ -39,12 +59,37 @@ pub struct Level<'a> {
     pub gain: Gain,
     /// Its interaction-matrix choice.
     pub interaction: InteractionChoice,
+    /// Integral (PI) term `I_{k+1} = I_k + μ e_k` of this level with this
+    /// `μ` (per iteration), as in [`ServoConfig::integral`](super::ServoConfig::integral).
+    pub integral: Option<f64>,
+    /// How the target motion `∂ê_i/∂t` of this level is obtained:
+    /// [`TargetMotion::Known`] reads the values given by
+    /// [`PriorityStack::set_target_motion`], [`TargetMotion::Estimated`]
+    /// needs [`StackConfig::period`].
+    pub target_motion: TargetMotion,
 }
 
 impl<'a> Level<'a> {
-    /// A level with `L̂ = L_s` and `λ = 0.5`.
+    /// A level with `L̂ = L_s`, `λ = 0.5`, no integral term and a static
+    /// target.
     pub fn new(task: &'a Task) -> Self {
-        Self { task, gain: Gain::default(), interaction: InteractionChoice::Current }
+        Self {
+            task,
+            gain: Gain::default(),
+            interaction: InteractionChoice::Current,
+            integral: None,
+            target_motion: TargetMotion::Static,
+        }
+    }
+    /// With an integral term of rate `μ` per iteration.
+    pub fn integral(mut self, mu: f64) -> Self {
+        self.integral = Some(mu);
+        self
+    }
+    /// With this target-motion handling.
+    pub fn target_motion(mut self, t: TargetMotion) -> Self {
+        self.target_motion = t;
+        self
     }
     /// With this gain.
     pub fn gain(mut self, gain: Gain) -> Self {
@@ -71,7 +116,8 @@ pub struct StackConfig {
     pub mounting: Mounting,
     /// Optional saturation of the final command.
     pub saturation: Option<Saturation>,
-    /// Control period (s), needed by the continuity term.
+    /// Control period `Δt` (s), needed by the continuity term and by the
+    /// estimated target motion.
     pub period: Option<f64>,
     /// Rate `μ` (1/s) of the continuity term at start and at switches.
     pub continuity: Option<f64>,
@@ -96,6 +142,7 @@ pub struct StackOutput {
     velocity: Screw,
     ranks: Vec<usize>,
     error_norms: Vec<f64>,
+    range_fractions: Vec<f64>,
     saturation_scale: f64,
     transition_weight: f64,
     switched: bool,
@@ -118,6 +165,13 @@ impl StackOutput {
     /// `‖e_i‖` of each level.
     pub fn error_norms(&self) -> &[f64] {
         &self.error_norms
+    }
+    /// Fraction `‖U_r U_rᵀ e_i‖ / ‖e_i‖` of each level's error in the range
+    /// of its projected Jacobian `Ĵ_i P_{i−1}` (1 when `e_i = 0`): the
+    /// part level `i` can act on. Near 0 for level 0 with `e_0 ≠ 0` is a
+    /// local minimum of the highest-priority task.
+    pub fn range_fractions(&self) -> &[f64] {
+        &self.range_fractions
     }
     /// Factor applied by the saturation.
     pub fn saturation_scale(&self) -> f64 {
@@ -149,8 +203,38 @@ pub struct PriorityStack {
     g: Vec<f64>,
     dg: Vec<f64>,
     layout: Vec<usize>,
+    levels: Vec<LevelState>,
+    measured: Vec<f64>,
+    measured_set: bool,
     transition: Transition,
     output: StackOutput,
+}
+
+/// What a [`PriorityStack`] keeps of one level from one iteration to the
+/// next: its integral, its known target motion, its filter and its last
+/// error (buffers grown once, no allocation afterwards).
+#[derive(Debug, Clone, Default)]
+struct LevelState {
+    integral: Vec<f64>,
+    integral_dim: usize,
+    known: Vec<f64>,
+    known_dim: Option<usize>,
+    filter: Option<(super::KalmanConfig, TargetMotionFilter)>,
+    prev_e: Vec<f64>,
+    prev_dim: Option<usize>,
+    rate: Vec<f64>,
+    meas: Vec<f64>,
+}
+
+impl LevelState {
+    /// Clears the integral, the filter and the last error.
+    fn reset(&mut self) {
+        self.integral_dim = 0;
+        self.prev_dim = None;
+        if let Some((_, f)) = &mut self.filter {
+            f.reset();
+        }
+    }
 }
 
 impl PriorityStack {
@@ -187,9 +271,13 @@ impl PriorityStack {
             g: Vec::new(),
             dg: Vec::new(),
             layout: Vec::with_capacity(16),
+            levels: Vec::new(),
+            measured: Vec::new(),
+            measured_set: false,
             output: StackOutput {
                 ranks: Vec::with_capacity(16),
                 error_norms: Vec::with_capacity(16),
+                range_fractions: Vec::with_capacity(16),
                 ..StackOutput::default()
             },
             config,
@@ -218,6 +306,58 @@ impl PriorityStack {
         self.transition.restart();
     }
 
+    /// Resets every level's integral term and target-motion estimate, and
+    /// the last command (as [`Servo::reset`](super::Servo::reset)).
+    pub fn reset(&mut self) {
+        self.levels.iter_mut().for_each(LevelState::reset);
+        self.measured_set = false;
+        self.transition.restart();
+    }
+
+    /// Sets the known target motion `∂ê_i/∂t` of level `level` (`k_i`
+    /// values, units of `e_i` per second), used when that level has
+    /// [`TargetMotion::Known`].
+    ///
+    /// Errors: [`Error::NonFinite`].
+    pub fn set_target_motion(&mut self, level: usize, de_dt: &[f64]) -> Result<()> {
+        crate::error::ensure_finite("target motion", de_dt)?;
+        let state = self.level_state(level);
+        if state.known.len() < de_dt.len() {
+            state.known.resize(de_dt.len(), 0.0);
+        }
+        state.known[..de_dt.len()].copy_from_slice(de_dt);
+        state.known_dim = Some(de_dt.len());
+        Ok(())
+    }
+
+    /// Sets the command `u` actually executed during the last period (`n`
+    /// values), for the target-motion estimates; without it the last
+    /// computed command is assumed to have been executed.
+    ///
+    /// Errors: [`Error::NonFinite`].
+    pub fn set_measured_velocity(&mut self, u: &[f64]) -> Result<()> {
+        crate::error::ensure_finite("measured velocity", u)?;
+        if self.measured.len() != u.len() {
+            self.measured.resize(u.len(), 0.0);
+        }
+        self.measured.copy_from_slice(u);
+        self.measured_set = true;
+        Ok(())
+    }
+
+    /// The current estimate of level `level`'s target motion `∂ê_i/∂t`
+    /// (empty when not estimated or not yet available).
+    pub fn target_motion_estimate(&self, level: usize) -> &[f64] {
+        self.levels.get(level).and_then(|s| s.filter.as_ref()).map_or(&[], |(_, f)| f.estimate())
+    }
+
+    fn level_state(&mut self, level: usize) -> &mut LevelState {
+        if self.levels.len() <= level {
+            self.levels.resize_with(level + 1, LevelState::default);
+        }
+        &mut self.levels[level]
+    }
+
     /// The output of the last iteration.
     pub fn output(&self) -> &StackOutput {
         &self.output
@@ -238,9 +378,37 @@ impl PriorityStack {
         self.iterate(levels, Some(secondary))
     }
 
+    /// Checks a level's own parameters (gain, integral rate, filter
+    /// noises, and the period the estimate needs).
+    fn check_level(&self, level: &Level<'_>) -> Result<()> {
+        level.gain.validate()?;
+        if let Some(mu) = level.integral
+            && !(mu.is_finite() && mu > 0.0)
+        {
+            return Err(Error::InvalidParameter { what: "integral gain", reason: format!("must be finite and > 0, got {mu}") });
+        }
+        if let TargetMotion::Estimated(k) = &level.target_motion {
+            k.validate()?;
+            if self.config.period.is_none() {
+                return Err(Error::InvalidParameter {
+                    what: "target motion",
+                    reason: "estimating the target motion needs the control period".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
     fn iterate(&mut self, levels: &[Level<'_>], secondary: Option<&dyn SecondaryTask>) -> Result<&StackOutput> {
         if levels.is_empty() {
             return Err(empty_task());
+        }
+        for level in levels {
+            if level.task.dim() == 0 {
+                return Err(empty_task());
+            }
+            self.check_level(level)?;
+            crate::error::ensure_finite("task error", level.task.error())?;
         }
         let n = self.map.dim()?;
         let changed =
@@ -251,6 +419,9 @@ impl PriorityStack {
             }
             self.layout.clear();
             self.layout.extend(levels.iter().map(|l| l.task.dim()));
+        }
+        if self.levels.len() < levels.len() {
+            self.levels.resize_with(levels.len(), LevelState::default);
         }
         for b in [&mut self.u, &mut self.du, &mut self.g, &mut self.dg] {
             if b.len() != n {
@@ -264,18 +435,24 @@ impl PriorityStack {
         self.u.fill(0.0);
         self.output.ranks.clear();
         self.output.error_norms.clear();
+        self.output.range_fractions.clear();
         let inverse = self.config.inverse;
         let threshold = inverse.rank_threshold();
+        let period = self.config.period;
+        // The command executed during the last period, for the estimates.
+        let prev_u: Option<&[f64]> = if self.measured_set {
+            Some(&self.measured)
+        } else if self.transition.has_previous {
+            Some(&self.transition.previous)
+        } else {
+            None
+        };
+        let prev_u = prev_u.filter(|p| p.len() == n);
         let mut first_lambda = None;
-        for level in levels {
+        for (index, level) in levels.iter().enumerate() {
             let task = level.task;
             let k = task.dim();
-            if k == 0 {
-                return Err(empty_task());
-            }
-            level.gain.validate()?;
             let e = task.error();
-            crate::error::ensure_finite("task error", e)?;
             ensure_capacity(&mut self.l_hat, k, 6);
             ensure_capacity(&mut self.j, k, n);
             ensure_capacity(&mut self.jp, k, n);
@@ -284,30 +461,35 @@ impl PriorityStack {
             }
             write_l_hat(task, level.interaction, self.l_hat.view_mut((0, 0), (k, 6)))?;
             self.map.jacobian(self.l_hat.view((0, 0), (k, 6)), self.j.view_mut((0, 0), (k, n)));
-            mul_into(self.j.view((0, 0), (k, n)), self.proj.view((0, 0), (n, n)), self.jp.view_mut((0, 0), (k, n)));
+            let j = self.j.view((0, 0), (k, n));
+            let state = &mut self.levels[index];
+            let has_rate = level_rate(state, level, j, prev_u, period)?;
+            mul_into(j, self.proj.view((0, 0), (n, n)), self.jp.view_mut((0, 0), (k, n)));
             self.svd.compute(&self.jp.view((0, 0), (k, n)))?;
             // Gain from ‖(ĴP)⁺ e‖∞.
             self.svd.solve(inverse, e, &mut self.du);
             let x = self.du.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             let lambda = level.gain.value(x);
             first_lambda.get_or_insert(lambda);
-            // r = −λ e − Ĵ u.
-            let j = self.j.view((0, 0), (k, n));
+            // r = −λ e − ∂ê/∂t − Ĵ u.
             for i in 0..k {
                 let mut ju = 0.0;
                 for c in 0..n {
                     ju += j[(i, c)] * self.u[c];
                 }
-                self.r[i] = -lambda * e[i] - ju;
+                let rate = if has_rate { state.rate[i] } else { 0.0 };
+                self.r[i] = -lambda * e[i] - rate - ju;
             }
             self.svd.solve(inverse, &self.r[..k], &mut self.du);
             for (u, d) in self.u.iter_mut().zip(&self.du) {
                 *u += d;
             }
+            self.output.range_fractions.push(self.svd.range_fraction(threshold, e));
             self.svd.subtract_range_projector(threshold, &mut self.proj);
             self.output.ranks.push(self.svd.rank(threshold));
             self.output.error_norms.push(task.error_norm());
         }
+        self.measured_set = false;
         if let Some(sec) = secondary {
             let lambda = first_lambda.unwrap_or(0.0);
             apply_secondary(sec, lambda, &self.proj, &mut self.g, &mut self.dg, &mut self.u)?;
@@ -315,6 +497,21 @@ impl PriorityStack {
         let switched = self.transition_pending_hint(changed);
         let (velocity, scale, transition_weight) =
             finish_command(&mut self.transition, &self.map, self.config.saturation.as_ref(), &mut self.u)?;
+        // State for the next iteration: integrals and last errors.
+        for (state, level) in self.levels.iter_mut().zip(levels) {
+            let e = level.task.error();
+            let k = e.len();
+            if let Some(mu) = level.integral {
+                for (x, v) in state.integral[..k].iter_mut().zip(e) {
+                    *x += mu * v;
+                }
+            }
+            if state.prev_e.len() < k {
+                state.prev_e.resize(k, 0.0);
+            }
+            state.prev_e[..k].copy_from_slice(e);
+            state.prev_dim = Some(k);
+        }
         let out = &mut self.output;
         if out.command.len() != n {
             out.command.resize(n, 0.0);
@@ -330,4 +527,85 @@ impl PriorityStack {
     fn transition_pending_hint(&self, changed: bool) -> bool {
         changed || self.transition.is_pending()
     }
+}
+
+/// Fills `state.rate[..k]` with level `level`'s `∂ê_i/∂t` (known + integral
+/// + Kalman estimate, whichever it has) and returns whether it has any.
+/// The estimate is updated first with the measurement
+/// `(e_k − e_{k−1})/Δt − Ĵ_i u_{k−1}` (`j` = `Ĵ_i`, `k x n`; `prev_u` the
+/// command executed during the last period).
+fn level_rate(
+    state: &mut LevelState,
+    level: &Level<'_>,
+    j: nalgebra::DMatrixView<'_, f64>,
+    prev_u: Option<&[f64]>,
+    period: Option<f64>,
+) -> Result<bool> {
+    let task = level.task;
+    let e = task.error();
+    let k = e.len();
+    for b in [&mut state.rate, &mut state.meas] {
+        if b.len() < k {
+            b.resize(k, 0.0);
+        }
+    }
+    // The filter follows the level's configuration.
+    match level.target_motion {
+        TargetMotion::Estimated(config) => {
+            if state.filter.as_ref().is_none_or(|(c, _)| *c != config) {
+                state.filter = Some((config, TargetMotionFilter::new(config)?));
+            }
+        }
+        _ => state.filter = None,
+    }
+    if let (Some((_, filter)), Some(dt)) = (&mut state.filter, period) {
+        match (state.prev_dim, prev_u) {
+            (Some(pk), Some(pu)) if pk == k => {
+                for (i, m) in state.meas[..k].iter_mut().enumerate() {
+                    let jv: f64 = (0..pu.len()).map(|c| j[(i, c)] * pu[c]).sum();
+                    *m = task.wrapped_difference(i, e[i], state.prev_e[i]) / dt - jv;
+                }
+                filter.update(&state.meas[..k]);
+            }
+            (Some(pk), _) if pk != k => filter.reset(),
+            _ => {}
+        }
+    }
+    let rate = &mut state.rate[..k];
+    rate.fill(0.0);
+    let mut has_rate = false;
+    if level.target_motion == TargetMotion::Known {
+        match state.known_dim {
+            Some(d) if d == k => {
+                rate.iter_mut().zip(&state.known).for_each(|(r, x)| *r += x);
+                has_rate = true;
+            }
+            _ => {
+                return Err(Error::DimensionMismatch {
+                    what: "known target motion of the level (set_target_motion)",
+                    expected: k,
+                    got: state.known_dim.unwrap_or(0),
+                });
+            }
+        }
+    }
+    if level.integral.is_some() {
+        if state.integral_dim != k {
+            if state.integral.len() < k {
+                state.integral.resize(k, 0.0);
+            }
+            state.integral[..k].fill(0.0);
+            state.integral_dim = k;
+        }
+        rate.iter_mut().zip(&state.integral).for_each(|(r, x)| *r += x);
+        has_rate = true;
+    }
+    if let Some((_, f)) = &state.filter {
+        let est = f.estimate();
+        if est.len() == k {
+            rate.iter_mut().zip(est).for_each(|(r, x)| *r += x);
+            has_rate = true;
+        }
+    }
+    Ok(has_rate)
 }

@@ -425,6 +425,48 @@ impl Task {
         Ok(())
     }
 
+    /// Appends rows `rows` of `other` (`s`, `s*`, `e`, `L_s`, `L_s*`, the
+    /// angle flags and names) with the entries they hold: how one measured
+    /// task is split into the levels of a
+    /// [`PriorityStack`](super::PriorityStack). A supplied interaction
+    /// matrix is not copied.
+    ///
+    /// Errors: [`Error::DimensionMismatch`] when `rows` is past the end of
+    /// `other` or does not begin and end at the bounds of its entries (a
+    /// feature would be cut in two).
+    pub fn extend_from(&mut self, other: &Task, rows: core::ops::Range<usize>) -> Result<()> {
+        let (a, b) = (rows.start, rows.end);
+        let bound = |r: usize| r == other.rows || other.entries.iter().any(|e| e.start == r);
+        if a > b || b > other.rows || !bound(a) || !bound(b) {
+            return Err(Error::DimensionMismatch {
+                what: "task rows to copy (bounds of whole features)",
+                expected: other.rows,
+                got: b,
+            });
+        }
+        let start = self.rows;
+        let len = b - a;
+        self.reserve(start + len);
+        self.s[start..start + len].copy_from_slice(&other.s[a..b]);
+        self.s_star[start..start + len].copy_from_slice(&other.s_star[a..b]);
+        self.e[start..start + len].copy_from_slice(&other.e[a..b]);
+        self.angle[start..start + len].copy_from_slice(&other.angle[a..b]);
+        self.names[start..start + len].copy_from_slice(&other.names[a..b]);
+        self.labels[start..start + len].copy_from_slice(&other.labels[a..b]);
+        for c in 0..6 {
+            for r in 0..len {
+                self.l[(start + r, c)] = other.l[(a + r, c)];
+                self.l_star[(start + r, c)] = other.l_star[(a + r, c)];
+            }
+        }
+        for e in other.entries.iter().filter(|e| e.start >= a && e.start < b) {
+            self.entries.push(TaskEntry { start: e.start - a + start, ..*e });
+        }
+        self.rows = start + len;
+        self.supplied = false;
+        Ok(())
+    }
+
     /// Supplies an interaction matrix `L̂` (`k x 6`) of the caller's own:
     /// a constant model, a learned or on-line estimated one (for instance
     /// the matrix of a Broyden estimator). It is used with
@@ -506,6 +548,38 @@ mod tests {
         task.clear();
         assert!(task.is_empty());
         assert!(task.desired_interaction().is_ok());
+    }
+
+    #[test]
+    fn extend_from_copies_whole_features_only() {
+        let p = PointFeature::new(0.1, -0.2, 1.0).expect("valid");
+        let q = PointFeature::new(0.0, 0.1, 0.5).expect("valid");
+        let tu = ThetaUFeature::new(ThetaUKind::CdRc, Vector3::new(0.0, 0.0, 3.0)).expect("ok");
+        let mut all = Task::new();
+        all.push(&p, &q, Selection::all()).expect("ok");
+        all.push_values(&tu, &[0.0, 0.0, -3.0], Selection::all()).expect("ok");
+        all.push(&q, &p, Selection::only(&[1])).expect("ok");
+        let mut part = Task::new();
+        part.extend_from(&all, 2..6).expect("whole features");
+        assert_eq!(part.dim(), 4);
+        assert_eq!(part.error(), &all.error()[2..6]);
+        assert_eq!(part.values(), &all.values()[2..6]);
+        assert!(part.is_angle(0) == all.is_angle(2) && part.component_name(3) == "y");
+        assert_eq!(part.entries(), &[
+            TaskEntry { start: 0, len: 3, has_desired_interaction: false },
+            TaskEntry { start: 3, len: 1, has_desired_interaction: true }
+        ]);
+        for c in 0..6 {
+            assert_eq!(part.interaction()[(3, c)], all.interaction()[(5, c)]);
+        }
+        part.extend_from(&all, 0..2).expect("whole feature");
+        assert_eq!(part.dim(), 6);
+        assert_eq!(part.entries()[2], TaskEntry { start: 4, len: 2, has_desired_interaction: true });
+        assert_eq!(part.desired_values()[4..], all.desired_values()[..2]);
+        for bad in [1..3, 0..7, core::ops::Range { start: 3, end: 2 }] {
+            assert!(matches!(part.extend_from(&all, bad), Err(Error::DimensionMismatch { .. })));
+        }
+        assert_eq!(part.dim(), 6);
     }
 
     #[test]
