@@ -505,3 +505,90 @@ fn homography_2half_d_converges() {
     assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
     assert!(dt < 1e-5 && dr < 1e-5, "{dt} m, {dr} rad");
 }
+
+/// Mean `‖e[rows]‖` over the last `seconds` of a recording.
+fn tail_rows_error(rec: &Recording, rows: std::ops::Range<usize>, dt: f64, seconds: f64) -> f64 {
+    let n = (seconds / dt) as usize;
+    let norm = |i: usize| rec.get(i).map_or(f64::NAN, |r| r.e[rows.clone()].iter().map(|x| x * x).sum::<f64>().sqrt());
+    (rec.len() - n..rec.len()).map(norm).sum::<f64>() / n as f64
+}
+
+/// Seed 000, "Task sequencing" with "Target tracking" (Mansard & Chaumette
+/// 2007): a priority stack on a target moving at constant velocity. Level
+/// 0 (rows 0-1) centres the centre point, level 1 (rows 2-9) the corners
+/// in the 4 dof left. Plain P leaves a level-0 error ≈ ‖∂e_0/∂t‖/λ_0; the
+/// per-level Kalman estimate (the built-in), the level-0 integral term and
+/// the known motion remove it (more than 10x smaller, asserted 1000x).
+#[test]
+fn stack_tracking_kalman_pi_known_against_p() {
+    use vservo_sim::scenario::FeedForwardSpec;
+    let kalman = scenario("stack-tracking-kalman");
+    let mut p = kalman.clone();
+    p.control.feed_forward = FeedForwardSpec::None;
+    p.control.kalman = None;
+    let mut pi = p.clone();
+    pi.control.levels[0].integral = Some(0.05);
+    let mut known = p.clone();
+    known.control.feed_forward = FeedForwardSpec::Known;
+    let mut tails = Vec::new();
+    for (name, s) in [("P", &p), ("PI (level 0)", &pi), ("known", &known), ("Kalman", &kalman)] {
+        let (r, rec) = run_scenario(s);
+        assert_eq!(r.outcome, Outcome::IterationLimit, "{name}: {}", r.message);
+        assert!(rec.rows().iter().all(|r| r.rank == 6), "{name}: levels get 2 + 4 dof");
+        let (t0, t1) = (tail_rows_error(&rec, 0..2, s.dt, 5.0), tail_rows_error(&rec, 2..10, s.dt, 5.0));
+        println!("stack {name}: mean ‖e_0‖ over the last 5 s {t0:.3e}, ‖e_1‖ {t1:.3e}");
+        tails.push((t0, t1));
+    }
+    let p0 = tails[0].0;
+    // ∂x/∂t ≈ v/Z = 0.054 /s for the centre at 0.75 m, λ_0 = 1.
+    assert!(p0 > 0.03, "P: {p0}");
+    for (name, (t0, _)) in ["PI", "known", "Kalman"].iter().zip(&tails[1..]) {
+        println!("stack {name}: level-0 error {:.2e} times smaller than with P", p0 / t0);
+        assert!(*t0 < 1e-3 * p0, "{name}: {t0}");
+    }
+    // With the known or estimated motion level 1 is tracked too; with the
+    // integral on level 0 only, level 1 keeps a P-like error.
+    assert!(tails[2].1 < 1e-6 * tails[0].1 && tails[3].1 < 1e-3 * tails[0].1);
+    assert!(tails[1].1 > 0.1 * tails[0].1);
+}
+
+/// A static target, level 0 = the centre point at the image centre, level
+/// 1 = the corners where a camera 5 cm to the side sees them: the two
+/// cannot both hold. Level 0's error decreases exponentially at its own
+/// rate (`‖e_0‖_{k+1}/‖e_0‖_k = 1 − λ_0 Δt`) and vanishes; level 1 keeps
+/// what the null space of level 0 cannot remove.
+#[test]
+fn stack_level_0_decreases_exponentially_level_1_is_partly_met() {
+    use vservo_sim::scenario::{DesiredSpec, FeedForwardSpec, PoseSpec};
+    let mut s = scenario("stack-tracking-kalman");
+    s.targets[0].motion = None;
+    s.control.feed_forward = FeedForwardSpec::None;
+    s.control.kalman = None;
+    s.max_iterations = 400;
+    s.initial = PoseSpec { t: Some([0.15, -0.1, 1.0]), tu_deg: Some([10.0, -10.0, 30.0]), ..PoseSpec::default() };
+    // The corners seen from c_m_o = (0.05, 0, 0.75): their centre is at
+    // x = 0.0667, not at the image centre level 0 wants.
+    let corners = [[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]];
+    let mut values = vec![0.0, 0.0];
+    for [x, y] in corners {
+        values.extend([(x + 0.05) / 0.75, y / 0.75]);
+    }
+    s.desired = DesiredSpec { values: Some(values), ..DesiredSpec::default() };
+    let (r, rec) = run_scenario(&s);
+    assert_eq!(r.outcome, Outcome::IterationLimit, "{}", r.message);
+    let norm = |i: usize, rows: std::ops::Range<usize>| {
+        rec.get(i).map_or(f64::NAN, |r| r.e[rows].iter().map(|x| x * x).sum::<f64>().sqrt())
+    };
+    let lambda0 = 1.0;
+    let expected = 1.0 - lambda0 * s.dt;
+    let worst = (0..150).map(|i| (norm(i + 1, 0..2) / norm(i, 0..2) - expected).abs()).fold(0.0, f64::max);
+    let (e0, e1) = (norm(rec.len() - 1, 0..2), norm(rec.len() - 1, 2..10));
+    let e1_before = norm(rec.len() - 51, 2..10);
+    println!(
+        "stack, incompatible levels: ‖e_0‖ ratio within {worst:.1e} of {expected} over 150 iterations; final ‖e_0‖ {e0:.2e}, ‖e_1‖ {e1:.3e} (2 s before {e1_before:.3e})"
+    );
+    assert!(worst < 5e-3, "{worst}");
+    assert!(e0 < 1e-6, "{e0}");
+    assert!(e1 > 0.05, "level 1 cannot be met: {e1}");
+    assert!((e1 - e1_before).abs() < 1e-3 * e1, "level 1 has settled: {e1_before} -> {e1}");
+}

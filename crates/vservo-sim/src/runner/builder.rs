@@ -120,6 +120,7 @@ impl<'a> SimulationBuilder<'a> {
             Mounting::EyeInHand | Mounting::EyeToHand => Mounting::EyeInHand,
         };
         let servo = Servo::new(servo_config(&scenario.control, scenario.dt, mounting)?)?;
+        let stack = super::stack::StackLaw::new(servo.config(), scenario, self.features.len())?;
         let n = robot.dof();
         let n_control = if mounting == Mounting::FreeCamera { 6 } else { n };
         let secondary = Secondaries::new(&scenario.secondary, robot.as_ref(), n_control)?;
@@ -144,6 +145,7 @@ impl<'a> SimulationBuilder<'a> {
             task: Task::with_capacity(rows),
             task_ff: Task::with_capacity(rows),
             servo,
+            stack,
             secondary,
             jacobian: DMatrix::zeros(6, n),
             rng: Lcg::new(scenario.noise.seed),
@@ -158,12 +160,17 @@ impl<'a> SimulationBuilder<'a> {
     }
 }
 
-fn servo_config(c: &ControlSpec, dt: f64, mounting: Mounting) -> Result<ServoConfig, SimError> {
-    let interaction = c.interaction;
-    let gain = match c.gain {
+/// Core's gain for a file's gain.
+pub(super) fn gain(g: GainSpec) -> Result<Gain, SimError> {
+    Ok(match g {
         GainSpec::Constant(l) => Gain::Constant(l),
         GainSpec::Adaptive([l0, linf, lp0]) => Gain::adaptive(l0, linf, lp0)?,
-    };
+    })
+}
+
+fn servo_config(c: &ControlSpec, dt: f64, mounting: Mounting) -> Result<ServoConfig, SimError> {
+    let interaction = c.interaction;
+    let gain = gain(c.gain)?;
     let inverse = match c.inverse {
         InverseSpec::PseudoInverse => match c.rank_threshold {
             Some(t) => InverseMethod::PseudoInverse { threshold: t },

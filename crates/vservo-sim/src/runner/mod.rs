@@ -18,7 +18,8 @@
 //! 3. the control law computes the command (camera screw, or `q̇` through
 //!    the robot's camera Jacobian `c_J`), with the `[[secondary]]` tasks
 //!    projected onto the null space of the visual task
-//!    (`Servo::compute_with_secondary`);
+//!    (`Servo::compute_with_secondary`); with features on several
+//!    `level`s, the strict-priority stack of `stack.rs`;
 //! 4. the row is recorded: the command's camera screw `v`, the pose
 //!    `c_m_o` *before* the motion, `s`, `e`;
 //! 5. the robot applies the command for `dt` (its limits scale the whole
@@ -35,6 +36,7 @@ mod outcome;
 pub(crate) mod pose_source;
 mod record;
 mod secondary;
+mod stack;
 mod start;
 mod world;
 
@@ -50,11 +52,11 @@ use crate::{
     scenario::{FeedForwardSpec, Scenario},
 };
 use measure::{CompiledFeature, View};
-use nalgebra::{DMatrix, Matrix6, Point3};
+use nalgebra::{DMatrix, Point3};
 use secondary::Secondaries;
 use vservo_core::{
     Pose,
-    control::{Mounting, Servo, Task, stability},
+    control::{Mounting, Servo, Task},
     testing::Lcg,
 };
 
@@ -137,6 +139,8 @@ pub struct Simulation {
     task: Task,
     task_ff: Task,
     servo: Servo,
+    /// The priority stack, when the features are on several levels.
+    stack: Option<stack::StackLaw>,
     secondary: Option<Secondaries>,
     jacobian: DMatrix<f64>,
     rng: Lcg,
@@ -436,30 +440,8 @@ impl Simulation {
                 self.known_target_motion(t)?;
             }
             // 3. Control law.
-            if !free {
-                match &mut self.controller_arm {
-                    Some(model) => {
-                        model.set_joint_positions(self.robot.joint_positions())?;
-                        model.camera_jacobian(&mut self.jacobian)?;
-                    }
-                    None => self.robot.camera_jacobian(&mut self.jacobian)?,
-                }
-                self.servo.set_robot_jacobian(&Matrix6::identity(), &self.jacobian)?;
-            }
-            let out = match &mut self.secondary {
-                Some(sec) => {
-                    sec.observe(self.robot.as_ref())?;
-                    self.servo.compute_with_secondary(&self.task, &*sec)?
-                }
-                None => self.servo.compute(&self.task)?,
-            };
-            let e_norm = out.error_norm();
-            let v = *out.velocity();
-            let local_minimum = out.local_minimum();
-            // Only the recording reads it (on the fast path it costs an SVD).
-            let condition = if recording.is_some() { out.condition_number() } else { f64::NAN };
-            let rank = out.rank();
-            let secondary_cost = out.secondary_cost();
+            let stack::LawStep { e_norm, v, local_minimum, condition, rank, secondary_cost } =
+                self.control_law(recording.is_some())?;
             last_error = e_norm;
             let min_eig = if options.analysis { self.stability_margin() } else { None };
             // 5. Robot motion.
@@ -467,8 +449,7 @@ impl Simulation {
                 *b = *q;
             }
             let report = {
-                let command =
-                    if free { Command::CameraScrew(v) } else { Command::Joints(self.servo.output().command()) };
+                let command = if free { Command::CameraScrew(v) } else { Command::Joints(stack::law_command(&self.stack, &self.servo)) };
                 self.robot.step(&command, dt)?
             };
             if let Some(sec) = &mut self.secondary {
@@ -476,12 +457,12 @@ impl Simulation {
             }
             let mut q_dot = [0.0; crate::MAX_JOINTS];
             if !free {
-                for (a, c) in q_dot.iter_mut().zip(self.servo.output().command()) {
+                for (a, c) in q_dot.iter_mut().zip(stack::law_command(&self.stack, &self.servo)) {
                     *a = c * report.saturation;
                 }
-                self.servo.set_measured_velocity(&q_dot[..inputs])?;
+                self.set_measured_velocity(&q_dot[..inputs])?;
             } else {
-                self.servo.set_measured_velocity(report.applied_camera_screw.as_slice())?;
+                self.set_measured_velocity(report.applied_camera_screw.as_slice())?;
             }
             // 4. Record.
             if let Some(r) = &mut recording {
@@ -574,17 +555,6 @@ impl Simulation {
             singular_start: None,
             frames: Vec::new(),
         })
-    }
-
-    /// Smallest real part of the eigenvalues of `L̂⁺ L` (the seed's
-    /// stability condition: positive means `‖e‖` decreases), for the
-    /// current task and the configured `L̂` and inverse; `None` when it
-    /// cannot be computed.
-    fn stability_margin(&self) -> Option<f64> {
-        let l = self.task.interaction();
-        let l_hat = self.servo.config().interaction.l_hat(&self.task).ok()?;
-        let margin = stability(&l, &l_hat, self.servo.config().inverse).ok()?.min_real_part();
-        margin.is_finite().then_some(margin)
     }
 }
 

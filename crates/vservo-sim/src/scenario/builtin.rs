@@ -79,6 +79,10 @@ pub const ALL: &[Builtin] = &[
         "pan-tilt-tracking-kalman",
         "Pan-tilt tracking with a Kalman estimate of the target motion as feed-forward"
     ),
+    builtin!(
+        "stack-tracking-kalman",
+        "Priority stack on a moving target, a Kalman estimate per level: level 0 centres a point, level 1 the corners"
+    ),
     builtin!("coarse-calibration", "4-point IBVS with intrinsics 15% / 30 px wrong: still converges in the image"),
     builtin!("arm-eye-in-hand", "UR5e, camera on the flange: 4-point IBVS in joint velocities"),
     builtin!("arm-eye-to-hand", "Fixed camera, target carried by a Puma 560: 4-point IBVS in joint velocities"),

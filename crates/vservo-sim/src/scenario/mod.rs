@@ -18,8 +18,8 @@ pub mod spec;
 mod validate;
 mod warnings;
 
-pub use validate::{accepted_targets, component_names};
-pub(crate) use validate::{plane_normal, pose as validate_pose, uses_pose};
+pub use validate::{MAX_LEVELS, accepted_targets, component_names, level_count};
+pub(crate) use validate::{plane_normal, pose as validate_pose, task_rows, uses_pose};
 
 pub use error::ScenarioError;
 pub use spec::*;
@@ -98,3 +98,5 @@ pub(crate) struct Issue {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod stack_tests;

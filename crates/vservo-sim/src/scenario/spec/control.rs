@@ -144,6 +144,28 @@ pub struct ControlSpec {
     /// `|ω_i|`, the whole screw scaled by its worst component).
     #[serde(default, skip_serializing_if = "is_default_rule")]
     pub saturation: SaturationSpec,
+    /// Per-level settings of a priority stack (`[[control.level]]`, entry
+    /// `i` for the features of `level = i`); a key left out takes its
+    /// `[control]` value.
+    #[serde(default, rename = "level", skip_serializing_if = "Vec::is_empty")]
+    pub levels: Vec<LevelSpec>,
+}
+
+/// `[[control.level]]`: the gain, `L̂` and integral term of one level of a
+/// priority stack.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct LevelSpec {
+    /// Gain of the level (default `[control] gain`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gain: Option<GainSpec>,
+    /// `L̂` choice of the level (default `[control] interaction`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interaction: Option<InteractionChoice>,
+    /// Integral gain μ of the level, `I_{k+1} = I_k + μ e_k` (default
+    /// `[control] integral`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integral: Option<f64>,
 }
 
 fn is_default_rule(r: &SaturationSpec) -> bool {

@@ -214,6 +214,11 @@ pub struct FeatureSpec {
     /// default all.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub select: Option<Vec<String>>,
+    /// Priority level (default 0, the highest): with features on more
+    /// than one level the run solves a strict-priority stack, level `i` in
+    /// the null space of levels `0 … i−1`. Levels are contiguous from 0.
+    #[serde(default, skip_serializing_if = "is_zero_usize")]
+    pub level: usize,
     /// The family (`kind`) and its own keys.
     #[serde(flatten)]
     pub family: FeatureFamily,

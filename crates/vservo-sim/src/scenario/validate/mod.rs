@@ -6,10 +6,12 @@ mod feature;
 mod image;
 mod pose;
 mod robot;
+mod stack;
 mod target;
 
 pub use feature::{accepted_targets, component_names, task_rows};
 pub use pose::{plane_normal, uses_pose};
+pub use stack::{MAX_LEVELS, level_count};
 
 use super::{Issue, spec::*};
 use feature::{check_feature, check_moments};
@@ -175,6 +177,7 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
         (Some(_), None) => {}
     }
     check_control(&s.control)?;
+    stack::check_levels(s)?;
     let n = &s.noise;
     non_negative("noise.pixel_sigma", n.pixel_sigma)?;
     if let Some(e) = &n.estimated_camera {

@@ -99,6 +99,22 @@ pub(super) fn check_robot(r: &RobotSpec) -> Check {
     Ok(())
 }
 
+/// Checks a gain at `key`.
+pub(super) fn check_gain(key: &str, g: GainSpec) -> Check {
+    match g {
+        GainSpec::Constant(l) => positive(key, l),
+        GainSpec::Adaptive([l0, linf, lp0]) => {
+            if !(l0.is_finite() && linf.is_finite() && lp0.is_finite() && l0 > linf && linf > 0.0 && lp0 > 0.0) {
+                return Err(issue(
+                    key,
+                    format!("adaptive = [λ0, λinf, λ'0] needs λ0 > λinf > 0 and λ'0 > 0, got [{l0}, {linf}, {lp0}]"),
+                ));
+            }
+            Ok(())
+        }
+    }
+}
+
 pub(super) fn check_control(c: &ControlSpec) -> Check {
     if c.interaction == InteractionChoice::Supplied {
         return Err(issue(
@@ -106,17 +122,7 @@ pub(super) fn check_control(c: &ControlSpec) -> Check {
             "\"supplied\" needs a matrix given in code (Task::set_supplied_interaction); a file takes \"current\", \"desired\" or \"mean\"",
         ));
     }
-    match c.gain {
-        GainSpec::Constant(l) => positive("control.gain", l)?,
-        GainSpec::Adaptive([l0, linf, lp0]) => {
-            if !(l0.is_finite() && linf.is_finite() && lp0.is_finite() && l0 > linf && linf > 0.0 && lp0 > 0.0) {
-                return Err(issue(
-                    "control.gain",
-                    format!("adaptive = [λ0, λinf, λ'0] needs λ0 > λinf > 0 and λ'0 > 0, got [{l0}, {linf}, {lp0}]"),
-                ));
-            }
-        }
-    }
+    check_gain("control.gain", c.gain)?;
     if let Some(r) = c.rank_threshold {
         positive("control.rank_threshold", r)?;
         if c.inverse != InverseSpec::PseudoInverse {
