@@ -38,8 +38,8 @@
 //! levels above it.
 
 use super::{
-    InteractionChoice, InverseMethod, JacobiSvd, Mounting, Saturation, SecondaryTask, TargetMotion,
-    TargetMotionFilter, Task,
+    InteractionChoice, InverseMethod, JacobiSvd, Mounting, Saturation, SecondaryTask, TargetMotion, TargetMotionFilter,
+    Task,
     command::{apply_secondary, finish_command},
     continuity::Transition,
     gain::Gain,
@@ -385,7 +385,10 @@ impl PriorityStack {
         if let Some(mu) = level.integral
             && !(mu.is_finite() && mu > 0.0)
         {
-            return Err(Error::InvalidParameter { what: "integral gain", reason: format!("must be finite and > 0, got {mu}") });
+            return Err(Error::InvalidParameter {
+                what: "integral gain",
+                reason: format!("must be finite and > 0, got {mu}"),
+            });
         }
         if let TargetMotion::Estimated(k) = &level.target_motion {
             k.validate()?;
@@ -529,8 +532,9 @@ impl PriorityStack {
     }
 }
 
-/// Fills `state.rate[..k]` with level `level`'s `∂ê_i/∂t` (known + integral
-/// + Kalman estimate, whichever it has) and returns whether it has any.
+/// Fills `state.rate[..k]` with level `level`'s `∂ê_i/∂t` (the sum of the
+/// known motion, the integral and the Kalman estimate, whichever it has)
+/// and returns whether it has any.
 /// The estimate is updated first with the measurement
 /// `(e_k − e_{k−1})/Δt − Ĵ_i u_{k−1}` (`j` = `Ĵ_i`, `k x n`; `prev_u` the
 /// command executed during the last period).

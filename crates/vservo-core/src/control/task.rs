@@ -565,10 +565,13 @@ mod tests {
         assert_eq!(part.error(), &all.error()[2..6]);
         assert_eq!(part.values(), &all.values()[2..6]);
         assert!(part.is_angle(0) == all.is_angle(2) && part.component_name(3) == "y");
-        assert_eq!(part.entries(), &[
-            TaskEntry { start: 0, len: 3, has_desired_interaction: false },
-            TaskEntry { start: 3, len: 1, has_desired_interaction: true }
-        ]);
+        assert_eq!(
+            part.entries(),
+            &[
+                TaskEntry { start: 0, len: 3, has_desired_interaction: false },
+                TaskEntry { start: 3, len: 1, has_desired_interaction: true }
+            ]
+        );
         for c in 0..6 {
             assert_eq!(part.interaction()[(3, c)], all.interaction()[(5, c)]);
         }

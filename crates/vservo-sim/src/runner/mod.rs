@@ -449,7 +449,11 @@ impl Simulation {
                 *b = *q;
             }
             let report = {
-                let command = if free { Command::CameraScrew(v) } else { Command::Joints(stack::law_command(&self.stack, &self.servo)) };
+                let command = if free {
+                    Command::CameraScrew(v)
+                } else {
+                    Command::Joints(stack::law_command(&self.stack, &self.servo))
+                };
                 self.robot.step(&command, dt)?
             };
             if let Some(sec) = &mut self.secondary {

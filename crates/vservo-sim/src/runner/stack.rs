@@ -77,7 +77,10 @@ impl StackLaw {
             return Ok(None);
         }
         if count > MAX_LEVELS {
-            return Err(SimError::InvalidParameter { what: "levels", reason: "a stack has at most MAX_LEVELS (64) levels" });
+            return Err(SimError::InvalidParameter {
+                what: "levels",
+                reason: "a stack has at most MAX_LEVELS (64) levels",
+            });
         }
         if custom > 0 {
             return Err(SimError::InvalidParameter {
@@ -95,7 +98,7 @@ impl StackLaw {
                     },
                     interaction: spec.interaction.unwrap_or(config.interaction),
                     integral: match spec.integral {
-                        Some(mu) if mu == 0.0 => None,
+                        Some(0.0) => None,
                         Some(mu) => Some(mu),
                         None => config.integral,
                     },
@@ -192,7 +195,6 @@ impl StackLaw {
     }
 }
 
-
 /// The command of the last iteration (camera screw or `q̇`) of the stack,
 /// or else of the servo.
 pub(super) fn law_command<'a>(stack: &'a Option<StackLaw>, servo: &'a Servo) -> &'a [f64] {
@@ -242,7 +244,6 @@ impl Simulation {
             secondary_cost: out.secondary_cost(),
         })
     }
-
 
     /// The command executed during the last period, for the
     /// target-motion estimate.

@@ -97,6 +97,6 @@ pub(crate) struct Issue {
 }
 
 #[cfg(test)]
-mod tests;
-#[cfg(test)]
 mod stack_tests;
+#[cfg(test)]
+mod tests;

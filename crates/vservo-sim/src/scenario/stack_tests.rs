@@ -68,7 +68,8 @@ fn control_levels_must_match_the_features() {
     assert_eq!(e.key.as_deref(), Some("control.level"), "{e}");
     assert!(e.message.contains("at least two levels"), "{e}");
     // Bad values, at their key.
-    let bad_gain = STACK.replace("[[control.level]]             # level 1\ngain = 0.5", "[[control.level]]\ngain = -1.0");
+    let bad_gain =
+        STACK.replace("[[control.level]]             # level 1\ngain = 0.5", "[[control.level]]\ngain = -1.0");
     let e = err(&bad_gain);
     assert_eq!(e.key.as_deref(), Some("control.level[1].gain"), "{e}");
     let bad_integral = STACK.replace("# level 0\ngain = 1.0", "# level 0\ngain = 1.0\nintegral = nan");

@@ -23,7 +23,10 @@ pub(super) fn check_levels(s: &Scenario) -> Check {
         ));
     }
     if let Some((i, f)) = s.features.iter().enumerate().find(|(_, f)| f.level >= MAX_LEVELS) {
-        return Err(issue(format!("feature[{i}].level"), format!("level {} is beyond the {MAX_LEVELS} levels a stack may have", f.level)));
+        return Err(issue(
+            format!("feature[{i}].level"),
+            format!("level {} is beyond the {MAX_LEVELS} levels a stack may have", f.level),
+        ));
     }
     let count = level_count(s);
     for missing in 0..count {
