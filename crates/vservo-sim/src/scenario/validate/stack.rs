@@ -30,8 +30,11 @@ pub(super) fn check_levels(s: &Scenario) -> Check {
     }
     let count = level_count(s);
     for missing in 0..count {
-        if !s.features.iter().any(|f| f.level == missing) {
-            let (i, f) = s.features.iter().enumerate().find(|(_, f)| f.level > missing).expect("count > missing");
+        if s.features.iter().any(|f| f.level == missing) {
+            continue;
+        }
+        // A level above the missing one exists (none without features).
+        if let Some((i, f)) = s.features.iter().enumerate().find(|(_, f)| f.level > missing) {
             return Err(issue(
                 format!("feature[{i}].level"),
                 format!(
