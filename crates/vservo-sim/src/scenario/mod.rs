@@ -18,8 +18,8 @@ pub mod spec;
 mod validate;
 mod warnings;
 
-pub use validate::{accepted_targets, component_names};
-pub(crate) use validate::{plane_normal, pose as validate_pose, uses_pose};
+pub use validate::{MAX_LEVELS, accepted_targets, component_names, level_count};
+pub(crate) use validate::{plane_normal, pose as validate_pose, task_rows, uses_pose};
 
 pub use error::ScenarioError;
 pub use spec::*;
@@ -96,5 +96,7 @@ pub(crate) struct Issue {
     pub message: String,
 }
 
+#[cfg(test)]
+mod stack_tests;
 #[cfg(test)]
 mod tests;
