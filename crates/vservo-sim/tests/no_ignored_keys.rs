@@ -87,7 +87,7 @@ fn mutations() -> Vec<Mutation> {
         set("noise.pixel_sigma", "0.5"),
         set("noise.estimated_camera", "{ px = 880.0, py = 720.0, u0 = 330.0, v0 = 232.0 }"),
         set("pose.source", "\"estimated\""),
-        set("divergence_error", "0.05"),
+        set("divergence_error", "1e-4"),
         on_features("depth", "\"desired\""),
         on_features("depth", "{ constant = 0.4 }"),
         on_features("param", "\"normalized\""),
@@ -99,6 +99,14 @@ fn mutations() -> Vec<Mutation> {
         set("image.dot_radius", "0.012"),
     ]
 }
+
+/// Accepted settings that have no effect on one built-in for a reason of
+/// its data, not of its structure: (scenario, setting, why).
+const DATA_DEPENDENT: &[(&str, &str, &str)] = &[(
+    "stack-tracking-kalman",
+    "control.continuity = 3.0",
+    "starts at the desired pose: the first command is zero, there is no jump to smooth",
+)];
 
 #[test]
 fn every_setting_check_accepts_changes_the_run() {
@@ -123,7 +131,8 @@ fn every_setting_check_accepts_changes_the_run() {
             tried += 1;
             // A setting that makes the run fail to start is an effect too.
             let Some(r) = run(&s) else { continue };
-            if fingerprint(&r) == fingerprint(&base) {
+            let excused = DATA_DEPENDENT.iter().any(|(n, k, _)| *n == name && *k == m.name);
+            if fingerprint(&r) == fingerprint(&base) && !excused {
                 ignored.push(format!("{name}: {}", m.name));
             }
         }

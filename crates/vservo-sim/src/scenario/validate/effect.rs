@@ -19,6 +19,26 @@ pub(super) fn check_effects(s: &Scenario) -> Check {
             "\"known\" compensates the target's motion, but no [[target]] has a motion: it has no effect",
         ));
     }
+    // Defaults of a priority stack that every level overrides.
+    let n_levels = s.features.iter().map(|f| f.level + 1).max().unwrap_or(1);
+    let levels = &s.control.levels;
+    if levels.len() >= n_levels && n_levels > 0 {
+        let every = |has: &dyn Fn(&LevelSpec) -> bool| levels[..n_levels].iter().all(has);
+        let overridden = [
+            ("control.gain", s.control.gain != GainSpec::default() && every(&|l| l.gain.is_some())),
+            (
+                "control.interaction",
+                s.control.interaction != InteractionChoice::default() && every(&|l| l.interaction.is_some()),
+            ),
+            ("control.integral", s.control.integral.is_some() && every(&|l| l.integral.is_some())),
+        ];
+        if let Some((key, _)) = overridden.iter().find(|(_, o)| *o) {
+            return Err(issue(
+                *key,
+                "every [[control.level]] sets its own value, so this default is never used: it has no effect",
+            ));
+        }
+    }
     // (Robots other than the free camera are refused by `validate`.)
     if s.control.saturation != SaturationSpec::default()
         && matches!(s.robot, RobotSpec::FreeCamera { max_linear_speed: None, max_angular_speed_deg: None })
@@ -105,6 +125,11 @@ mod tests {
             "depth",
         );
         refused("pbvs-cdtc-tu", |t| format!("{t}\n[noise]\npixel_sigma = 0.5\n"), "noise.pixel_sigma");
+        refused(
+            "stack-tracking-kalman",
+            |t| t.replace("[control]\n", "[control]\ngain = 0.7\n"),
+            "control.gain",
+        );
         refused("moments-images", |t| t.replace("[image]", "[image]\ndot_radius = 0.02"), "image.dot_radius");
     }
 
