@@ -178,6 +178,29 @@ impl MultiCameraPointFeature {
         Self::new(&points[..n], ci_m_c)
     }
 
+    /// Replaces the point's measurements in every camera (normalised
+    /// coordinates and depth estimates, as in [`new`](Self::new)), keeping
+    /// the rig: a loop re-measures the feature each iteration without
+    /// allocating.
+    ///
+    /// Errors: [`Error::DimensionMismatch`] unless `points.len()` is the
+    /// number of cameras; [`Error::NonFinite`] / [`Error::BehindCamera`]
+    /// for an invalid point (the feature is then left unchanged).
+    pub fn set_views(&mut self, points: &[PointFeature]) -> Result<()> {
+        if points.len() != self.points.len() {
+            return Err(Error::DimensionMismatch {
+                what: "views (one per camera)",
+                expected: self.points.len(),
+                got: points.len(),
+            });
+        }
+        for p in points {
+            PointFeature::new(p.x, p.y, p.z)?;
+        }
+        self.points.copy_from_slice(points);
+        Ok(())
+    }
+
     /// Number of cameras `N`.
     pub fn n_cameras(&self) -> usize {
         self.points.len()
@@ -487,6 +510,25 @@ mod tests {
             StereoPointFeature::triangulate(Vector2::new(0.1, 0.0), Vector2::new(-0.1, 0.0), &shift),
             Err(Error::BehindCamera { .. })
         ));
+    }
+
+    /// `set_views` re-measures in place: the same feature as a fresh
+    /// construction, and bad views are refused without a change.
+    #[test]
+    fn set_views_matches_a_fresh_feature() {
+        let mut rng = Lcg::new(56);
+        let (rig, c_m_o, o_p) = random_config(&mut rng, 3);
+        let mut m = MultiCameraPointFeature::from_object_point(&Pose::identity(), &rig, &Point3::new(0.0, 0.0, 2.0))
+            .expect("valid");
+        let fresh = MultiCameraPointFeature::from_object_point(&c_m_o, &rig, &o_p).expect("valid");
+        let views: Vec<PointFeature> = (0..3).map(|i| *fresh.view(i).expect("view")).collect();
+        m.set_views(&views).expect("valid");
+        assert_eq!(m, fresh);
+        assert!(matches!(m.set_views(&views[..2]), Err(Error::DimensionMismatch { .. })));
+        let mut bad = views.clone();
+        bad[1].z = -1.0;
+        assert!(matches!(m.set_views(&bad), Err(Error::BehindCamera { .. })));
+        assert_eq!(m, fresh);
     }
 
     #[test]

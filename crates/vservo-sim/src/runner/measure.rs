@@ -19,6 +19,7 @@
 use super::{
     camera_loop::ImageMeasurements,
     contour,
+    measure_relations::{Rig, push_line_angle, push_point_line_distance},
     world::{Cameras, Geometry},
 };
 use crate::scenario::{
@@ -58,7 +59,7 @@ impl View<'_> {
     /// Point `index` of target `target` seen at `c_p`: the tracked dot's
     /// centre when the frame is measured, else the (noisy) projection;
     /// `(x, y, u, v)` as [`image_point`].
-    fn point(
+    pub(super) fn point(
         &mut self,
         cams: &Cameras,
         target: usize,
@@ -93,6 +94,8 @@ pub struct CompiledFeature {
     spec: FeatureSpec,
     selection: Selection,
     moments: Option<Box<MomentBuffers>>,
+    /// The rig of a `multi-camera-point` (`measure_relations`).
+    rig: Option<Box<Rig>>,
 }
 
 fn selection(spec: &FeatureSpec) -> Selection {
@@ -137,7 +140,7 @@ fn pixel_point(cams: &Cameras, u: f64, v: f64) -> Result<(f64, f64, f64, f64)> {
 /// A line feature as the camera measures it ([`contour::measure_line`])
 /// when noise or a coarse calibration applies; the exact one otherwise.
 /// The plane of the interaction matrix stays the true one.
-fn measured_line(cams: &Cameras, exact: LineFeature, noise: &mut Option<(f64, &mut Lcg)>) -> Result<LineFeature> {
+pub(super) fn measured_line(cams: &Cameras, exact: LineFeature, noise: &mut Option<(f64, &mut Lcg)>) -> Result<LineFeature> {
     if !contour::applies(cams, noise) {
         return Ok(exact);
     }
@@ -170,7 +173,7 @@ fn chosen(points: &[Point3<f64>], point: Option<usize>) -> Result<&[Point3<f64>]
     }
 }
 
-fn depth_for(spec: DepthSpec, current: f64, desired: f64) -> f64 {
+pub(super) fn depth_for(spec: DepthSpec, current: f64, desired: f64) -> f64 {
     match spec {
         DepthSpec::Current => current,
         DepthSpec::Desired => desired,
@@ -182,7 +185,12 @@ impl CompiledFeature {
     /// Prepares a feature; moment features compute their normalisation
     /// `(a*, Z*)` from the desired view.
     pub fn new(spec: &FeatureSpec, geometry: &[Geometry], cams: &Cameras, desired_c_m_o: &[Pose]) -> Result<Self> {
-        let mut compiled = Self { spec: spec.clone(), selection: selection(spec), moments: None };
+        let mut compiled = Self { spec: spec.clone(), selection: selection(spec), moments: None, rig: None };
+        if let (FeatureFamily::MultiCameraPoint { rig, point, .. }, Some(Geometry::Points(points))) =
+            (&spec.family, geometry.get(spec.target))
+        {
+            compiled.rig = Some(Box::new(Rig::new(rig, chosen(points, *point)?.len())?));
+        }
         if let FeatureFamily::Moments { invariants } = spec.family {
             let (shape, kind) = match &geometry[spec.target] {
                 Geometry::Polygon(p) => (p.clone(), MomentKind::Region),
@@ -306,6 +314,28 @@ impl CompiledFeature {
                         )?,
                     }
                 }
+            }
+            (Geometry::Points(_), FeatureFamily::PointLineDistance { point, line_target, line, .. }) => {
+                push_point_line_distance(
+                    task,
+                    sel,
+                    geometry,
+                    cams,
+                    (current, desired),
+                    (t, *point, depth),
+                    (*line_target, *line),
+                )?
+            }
+            (Geometry::Points(points), FeatureFamily::MultiCameraPoint { point, .. }) => {
+                let rig = self.rig.as_deref_mut().ok_or_else(|| Error::InvalidParameter {
+                    what: "multi-camera point",
+                    reason: "not prepared".into(),
+                })?;
+                let first = point.unwrap_or(0);
+                rig.push(task, sel, cams, (current, desired), (t, chosen(points, *point)?, first), depth)?
+            }
+            (Geometry::Lines(lines), FeatureFamily::LineAngle { lines: pair }) => {
+                push_line_angle(task, sel, cams, (current, desired), (t, lines), *pair)?
             }
             (Geometry::Points(points), FeatureFamily::Point3d { point }) => {
                 for p in chosen(points, *point)? {

@@ -31,6 +31,7 @@ mod builder;
 mod camera_loop;
 mod contour;
 mod measure;
+mod measure_relations;
 mod outcome;
 pub(crate) mod pose_source;
 mod record;

@@ -23,6 +23,14 @@ pub enum FeatureKind {
     Line,
     /// The vanishing point of two lines of a `lines` target.
     VanishingPoint,
+    /// The signed distance `d` of a point of a `points` target to a line of
+    /// a `lines` target.
+    PointLineDistance,
+    /// The angle `θa − θb` between two lines of a `lines` target.
+    LineAngle,
+    /// One point of a `points` target seen by a rig of rigidly attached
+    /// cameras: `(x0, y0, x1, y1, ...)`.
+    MultiCameraPoint,
     /// The ellipse `(xg, yg, n20, n11, n02)` of a `circle` or `sphere`.
     Ellipse,
     /// The sphere feature `(xg, yg, a)` of a `sphere`.
@@ -284,6 +292,46 @@ pub enum FeatureFamily {
         #[serde(default = "first_two", skip_serializing_if = "is_first_two")]
         lines: [usize; 2],
     },
+    /// The signed distance `d = x cos θ + y sin θ − ρ` (normalised units)
+    /// of point `point` of the `points` target `target` to line `line` of
+    /// the `lines` target `line_target` (seed 000, "Summary").
+    PointLineDistance {
+        /// Depth of the point used in `L`.
+        #[serde(default, skip_serializing_if = "is_current_depth")]
+        depth: DepthSpec,
+        /// The point of target `target` (default 0).
+        #[serde(default, skip_serializing_if = "is_zero_usize")]
+        point: usize,
+        /// Index of the `lines` target holding the line (required).
+        line_target: usize,
+        /// The line of target `line_target` (default 0).
+        #[serde(default, skip_serializing_if = "is_zero_usize")]
+        line: usize,
+    },
+    /// The angle `θa − θb` (rad, wrapped to `(−π, π]`) between two lines
+    /// of a `lines` target (seed 000, "Summary").
+    LineAngle {
+        /// The two lines `[a, b]` of the target (default `[0, 1]`).
+        #[serde(default = "first_two", skip_serializing_if = "is_first_two")]
+        lines: [usize; 2],
+    },
+    /// One point seen by the robot's camera (camera 0, the reference `c`
+    /// whose screw is controlled) and by the cameras of `rig`, rigidly
+    /// attached to it (seed 000, "Image point for a stereovision system"):
+    /// `s = (x0, y0, x1, y1, ...)`, `L` stacks `L_xi · ci_V_c`.
+    MultiCameraPoint {
+        /// Depth used in each camera's block of `L` (`constant`: the same
+        /// `Z` in every camera).
+        #[serde(default, skip_serializing_if = "is_current_depth")]
+        depth: DepthSpec,
+        /// The only point used (default: every point, in order).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        point: Option<usize>,
+        /// The extra cameras, 1 to 7: `ci_m_c`, the pose of the reference
+        /// camera in camera `i` (camera `i` sees a reference-frame point at
+        /// `ci_m_c · c_p`), in any pose form.
+        rig: Vec<super::PoseSpec>,
+    },
     /// The ellipse `(xg, yg, n20, n11, n02)` of a `circle` or `sphere`.
     Ellipse {},
     /// The sphere feature `(xg, yg, a)` of a `sphere`.
@@ -322,6 +370,9 @@ impl FeatureFamily {
             FeatureFamily::Segment { .. } => FeatureKind::Segment,
             FeatureFamily::Line {} => FeatureKind::Line,
             FeatureFamily::VanishingPoint { .. } => FeatureKind::VanishingPoint,
+            FeatureFamily::PointLineDistance { .. } => FeatureKind::PointLineDistance,
+            FeatureFamily::LineAngle { .. } => FeatureKind::LineAngle,
+            FeatureFamily::MultiCameraPoint { .. } => FeatureKind::MultiCameraPoint,
             FeatureFamily::Ellipse {} => FeatureKind::Ellipse,
             FeatureFamily::Sphere {} => FeatureKind::Sphere,
             FeatureFamily::Cylinder {} => FeatureKind::Cylinder,
@@ -337,7 +388,9 @@ impl FeatureFamily {
             FeatureFamily::Point { depth, .. }
             | FeatureFamily::PixelPoint { depth, .. }
             | FeatureFamily::Polar { depth, .. }
-            | FeatureFamily::Segment { depth, .. } => *depth,
+            | FeatureFamily::Segment { depth, .. }
+            | FeatureFamily::PointLineDistance { depth, .. }
+            | FeatureFamily::MultiCameraPoint { depth, .. } => *depth,
             _ => DepthSpec::Current,
         }
     }
@@ -348,8 +401,9 @@ impl FeatureFamily {
             FeatureFamily::Point { point, .. }
             | FeatureFamily::PixelPoint { point, .. }
             | FeatureFamily::Polar { point, .. }
-            | FeatureFamily::Point3d { point } => *point,
-            FeatureFamily::Depth { point } => Some(*point),
+            | FeatureFamily::Point3d { point }
+            | FeatureFamily::MultiCameraPoint { point, .. } => *point,
+            FeatureFamily::Depth { point } | FeatureFamily::PointLineDistance { point, .. } => Some(*point),
             _ => None,
         }
     }

@@ -3,16 +3,18 @@
 use super::{Check, issue, kind_name, pose, positive};
 use crate::scenario::spec::*;
 use nalgebra::Point3;
-use vservo_core::Pose;
+use vservo_core::{Pose, feature::MAX_CAMERAS};
 
 /// The target kinds a feature kind can be measured on.
 pub fn accepted_targets(kind: FeatureKind) -> &'static [TargetKind] {
     use FeatureKind as F;
     use TargetKind as T;
     match kind {
-        F::Point | F::PixelPoint | F::Polar | F::Point3d | F::Depth => &[T::Points],
+        F::Point | F::PixelPoint | F::Polar | F::Point3d | F::Depth | F::PointLineDistance | F::MultiCameraPoint => {
+            &[T::Points]
+        }
         F::Segment => &[T::Segments],
-        F::Line | F::VanishingPoint => &[T::Lines],
+        F::Line | F::VanishingPoint | F::LineAngle => &[T::Lines],
         F::Ellipse => &[T::Circle, T::Sphere],
         F::Sphere => &[T::Sphere],
         F::Cylinder => &[T::Cylinder],
@@ -46,6 +48,12 @@ pub fn component_names(f: &FeatureSpec) -> &'static [&'static str] {
             }
             _ => &["x", "y"],
         },
+        FeatureKind::PointLineDistance => &["d"],
+        FeatureKind::LineAngle => &["angle"],
+        FeatureKind::MultiCameraPoint => match &f.family {
+            FeatureFamily::MultiCameraPoint { rig, .. } => &RIG_NAMES[..2 * (rig.len() + 1).min(MAX_CAMERAS)],
+            _ => &RIG_NAMES[..2],
+        },
         FeatureKind::Ellipse => &["xg", "yg", "n20", "n11", "n02"],
         FeatureKind::Sphere => &["xg", "yg", "a"],
         FeatureKind::Cylinder => &["rho1", "theta1", "rho2", "theta2"],
@@ -58,12 +66,23 @@ pub fn component_names(f: &FeatureSpec) -> &'static [&'static str] {
     }
 }
 
+/// Component names of a multi-camera point: `x0, y0` for the robot's
+/// camera, then `xi, yi` for rig camera `i`.
+const RIG_NAMES: [&str; 2 * MAX_CAMERAS] =
+    ["x0", "y0", "x1", "y1", "x2", "y2", "x3", "y3", "x4", "y4", "x5", "y5", "x6", "y6", "x7", "y7"];
+
 /// Number of instances of a feature (one per point, segment or line of its
 /// target, or one), assuming a validated target.
 fn instances(f: &FeatureSpec, targets: &[TargetSpec]) -> usize {
     let Some(t) = targets.get(f.target) else { return 0 };
     match (&f.family, &t.shape) {
-        (FeatureFamily::Depth { .. } | FeatureFamily::VanishingPoint { .. }, _) => 1,
+        (
+            FeatureFamily::Depth { .. }
+            | FeatureFamily::VanishingPoint { .. }
+            | FeatureFamily::PointLineDistance { .. }
+            | FeatureFamily::LineAngle { .. },
+            _,
+        ) => 1,
         (_, TargetShape::Points { points }) if f.kind() != FeatureKind::Moments => {
             if f.family.point().is_some() {
                 1
@@ -127,8 +146,11 @@ pub(super) fn check_feature(i: usize, f: &FeatureSpec, targets: &[TargetSpec]) -
             return Err(issue(key("point"), format!("target {} has {n} point(s), numbered from 0; got {p}", f.target)));
         }
     }
-    if let (FeatureFamily::VanishingPoint { lines: [a, b], .. }, TargetShape::Lines { lines }) =
-        (&f.family, &target.shape)
+    super::feature_relations::check_relations(i, f, targets)?;
+    if let (
+        FeatureFamily::VanishingPoint { lines: [a, b], .. } | FeatureFamily::LineAngle { lines: [a, b] },
+        TargetShape::Lines { lines },
+    ) = (&f.family, &target.shape)
     {
         let n = lines.len();
         if a == b || *a >= n || *b >= n {

@@ -3,6 +3,7 @@
 //! names its key path; `locate` turns it into a line.
 
 mod feature;
+mod feature_relations;
 mod image;
 mod pose;
 mod robot;
@@ -237,8 +238,10 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
         non_negative("sweep.rotation_deg", w.rotation_deg)?;
     }
     check_in_front("initial", &pose(&s.initial), &s.targets)?;
+    feature_relations::check_rig_in_front(s, &[("initial", pose(&s.initial))])?;
     if let Some(cd) = cd_m_o {
         check_in_front("desired", &cd, &s.targets)?;
+        feature_relations::check_rig_in_front(s, &[("desired", cd)])?;
         for (i, f) in s.features.iter().enumerate() {
             if f.kind() == FeatureKind::Moments {
                 check_moments(i, f, &s.targets, &cd)?;
