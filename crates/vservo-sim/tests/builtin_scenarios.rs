@@ -505,3 +505,27 @@ fn homography_2half_d_converges() {
     assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
     assert!(dt < 1e-5 && dr < 1e-5, "{dt} m, {dr} rad");
 }
+
+/// The relation features and the stereo pair (issue 10): the point ends on
+/// the line, the image angle at its desired value, the rig at the pose
+/// (the noise, calibration and key checks: `tests/relation_features.rs`).
+#[test]
+fn point_line_distance_line_angle_and_stereo_points() {
+    for name in ["point-line-distance", "line-angle", "stereo-points"] {
+        let s = scenario(name);
+        let (r, rec) = run_scenario(&s);
+        assert_eq!(r.outcome, Outcome::Converged, "{name}: {}", r.message);
+        let (ranks, n) = (rec.rows().iter().map(|r| r.rank), if name == "stereo-points" { 6 } else { 1 });
+        assert!(ranks.clone().all(|k| k == n), "{name}: rank {n} all along");
+        match name {
+            // Measured 619, 561 and 634 iterations.
+            "point-line-distance" => assert!((600..640).contains(&r.iterations), "{}", r.iterations),
+            "line-angle" => assert!((540..580).contains(&r.iterations), "{}", r.iterations),
+            _ => {
+                assert!((615..655).contains(&r.iterations), "{}", r.iterations);
+                let (dt, dr) = pose_error(&s, &r);
+                assert!(dt < 1e-5 && dr < 1e-5, "{dt} {dr}");
+            }
+        }
+    }
+}

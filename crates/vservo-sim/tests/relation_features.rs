@@ -97,7 +97,8 @@ fn true_angle(c_m_o: &Pose) -> f64 {
 fn the_line_angle_reaches_its_desired_value() {
     let base = text("line-angle");
     let s = parse(&base);
-    let (initial, goal) = (true_angle(&s.initial.to_pose().expect("pose")), true_angle(&s.desired_pose().expect("pose")));
+    let (initial, goal) =
+        (true_angle(&s.initial.to_pose().expect("pose")), true_angle(&s.desired_pose().expect("pose")));
     let r = run(&base);
     assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
     let end = true_angle(&r.final_c_m_o);
@@ -146,7 +147,10 @@ fn the_stereo_pair_converges_to_the_pose() {
     assert_ne!(c.iterations, r.iterations);
     // Three cameras: six components per point; a rig of 8 extra cameras,
     // an empty rig, a bad pose and a rig camera looking away are refused.
-    let three = base.replace("rig = [{ t = [-0.1, 0.0, 0.0] }]", "rig = [{ t = [-0.1, 0.0, 0.0] }, { t = [0.0, 0.05, 0.0] }]\nselect = [\"x2\", \"y2\", \"x0\"]");
+    let three = base.replace(
+        "rig = [{ t = [-0.1, 0.0, 0.0] }]",
+        "rig = [{ t = [-0.1, 0.0, 0.0] }, { t = [0.0, 0.05, 0.0] }]\nselect = [\"x2\", \"y2\", \"x0\"]",
+    );
     assert_ne!(three, base);
     let t = run(&three);
     assert_eq!(t.outcome, Outcome::Converged, "{}", t.message);
@@ -154,8 +158,11 @@ fn the_stereo_pair_converges_to_the_pose() {
     assert!(tt < 1e-5 && tr < 1e-5, "{tt} {tr}");
     let rig = |r: &str| base.replace("rig = [{ t = [-0.1, 0.0, 0.0] }]", r);
     assert_eq!(refused_at(&rig("rig = []")), "feature[0].rig");
-    assert_eq!(refused_at(&rig(&format!("rig = [{}]", vec!["{ t = [0.1, 0.0, 0.0] }"; 8].join(", ")))), "feature[0].rig");
-    assert_eq!(refused_at(&rig("rig = [{ tu_deg = [0.0, 1.0, 0.0], rpy_deg = [0.0, 0.0, 0.0] }]")), "feature[0].rig[0].tu_deg");
+    assert_eq!(refused_at(&rig(&format!("rig = [{}]", ["{ t = [0.1, 0.0, 0.0] }"; 8].join(", ")))), "feature[0].rig");
+    assert_eq!(
+        refused_at(&rig("rig = [{ tu_deg = [0.0, 1.0, 0.0], rpy_deg = [0.0, 0.0, 0.0] }]")),
+        "feature[0].rig[0].tu_deg"
+    );
     assert_eq!(refused_at(&rig("rig = [{ tu_deg = [0.0, 180.0, 0.0] }]")), "feature[0].rig[0]");
     assert_eq!(refused_at(&rig("rig = [{ t = [0.1, 0.0, 0.0] }]\nselect = [\"x2\"]")), "feature[0].select");
     // The camera in the loop renders the reference camera only.

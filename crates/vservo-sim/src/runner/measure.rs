@@ -6,7 +6,8 @@
 //! the intrinsics the controller believes (`[noise] estimated_camera`,
 //! coarse calibration). This applies to every feature measured from image
 //! points (points, pixel points, polar points, log-depth, segments, moment
-//! features of polygons). Lines and ellipses are measured exactly from
+//! features of polygons, the point of a point-to-line distance, every camera
+//! of a multi-camera point: `measure_relations`). Lines and ellipses are measured exactly from
 //! their 3D primitive, or, with noise or a coarse calibration, sampled
 //! along their image and fitted back (`contour`); sphere and cylinder
 //! features are exact (the scenario checks refuse noise and a coarse
@@ -140,7 +141,11 @@ fn pixel_point(cams: &Cameras, u: f64, v: f64) -> Result<(f64, f64, f64, f64)> {
 /// A line feature as the camera measures it ([`contour::measure_line`])
 /// when noise or a coarse calibration applies; the exact one otherwise.
 /// The plane of the interaction matrix stays the true one.
-pub(super) fn measured_line(cams: &Cameras, exact: LineFeature, noise: &mut Option<(f64, &mut Lcg)>) -> Result<LineFeature> {
+pub(super) fn measured_line(
+    cams: &Cameras,
+    exact: LineFeature,
+    noise: &mut Option<(f64, &mut Lcg)>,
+) -> Result<LineFeature> {
     if !contour::applies(cams, noise) {
         return Ok(exact);
     }

@@ -18,7 +18,9 @@ use nalgebra::Point3;
 use vservo_core::{
     Error, Pose, Result,
     control::{Selection, Task},
-    feature::{LineAngleFeature, LineFeature, MAX_CAMERAS, MultiCameraPointFeature, PointFeature, PointLineDistanceFeature},
+    feature::{
+        LineAngleFeature, LineFeature, MAX_CAMERAS, MultiCameraPointFeature, PointFeature, PointLineDistanceFeature,
+    },
     primitive::Line3,
 };
 
@@ -138,7 +140,8 @@ pub(super) fn measure_views(
     let mut views = [PointFeature { x: 0.0, y: 0.0, z: 1.0 }; MAX_CAMERAS];
     for (i, (m, slot)) in ci_m_c.iter().zip(&mut views).enumerate() {
         let (ci_p, cdi_p) = (m.transform_point(c_p), m.transform_point(cd_p));
-        let (x, y, u, v) = if i == 0 { view.point(cams, t, index, &ci_p)? } else { image_point(cams, &ci_p, &mut view.noise)? };
+        let (x, y, u, v) =
+            if i == 0 { view.point(cams, t, index, &ci_p)? } else { image_point(cams, &ci_p, &mut view.noise)? };
         if i > 0 && !cams.image.contains(u, v) {
             return Err(Error::Degenerate(format!("point {index} of target {t} left the image of rig camera {i}")));
         }
@@ -204,7 +207,15 @@ mod tests {
             let p = random_points_in_front(&mut rng, &c_m_o, 1, 0.3)[0];
             let geometry = [Geometry::Points(vec![p]), Geometry::Lines(vec![line])];
             let push = |task: &mut Task, c: &mut View<'_>, d: &mut View<'_>| {
-                push_point_line_distance(task, Selection::all(), &geometry, &cams, (c, d), (0, 0, DepthSpec::Current), (1, 0))
+                push_point_line_distance(
+                    task,
+                    Selection::all(),
+                    &geometry,
+                    &cams,
+                    (c, d),
+                    (0, 0, DepthSpec::Current),
+                    (1, 0),
+                )
             };
             let check = check_interaction(&c_m_o, |m| task_feature(m, &[Pose::identity(), o0_m_o1], &push))
                 .expect("measurable");

@@ -59,9 +59,15 @@ pub const ALL: &[Builtin] = &[
         "vanishing-point",
         "Corridor following: a pan-tilt head servoes the vanishing point (x, y) of two floor edges"
     ),
-    builtin!("point-line-distance", "Brings an image point onto an image line: s = d, the point-to-line distance (1 dof)"),
+    builtin!(
+        "point-line-distance",
+        "Brings an image point onto an image line: s = d, the point-to-line distance (1 dof)"
+    ),
     builtin!("line-angle", "Servoes the angle between the images of two perpendicular edges (1 dof)"),
-    builtin!("stereo-points", "IBVS with a stereo pair: 4 points seen by two cameras, L stacked in the reference camera"),
+    builtin!(
+        "stereo-points",
+        "IBVS with a stereo pair: 4 points seen by two cameras, L stacked in the reference camera"
+    ),
     builtin!("ellipse-circle", "IBVS with the ellipse moments of a circle (5 dof)"),
     builtin!("sphere", "IBVS with the sphere feature (xg, yg, a) (3 dof)"),
     builtin!("segments", "IBVS with the (xc, yc, l, α) of 4 segments"),
