@@ -134,7 +134,14 @@ fn stepping_does_not_allocate() {
 fn runs_allocate_nothing_per_iteration() {
     use vservo_sim::runner::{RunOptions, Simulation};
     use vservo_sim::scenario::{Scenario, builtin};
-    for name in ["ibvs-4-points", "ibvs-4-points-images", "moments-images"] {
+    for name in [
+        "ibvs-4-points",
+        "ibvs-4-points-images",
+        "moments-images",
+        "stereo-points",
+        "point-line-distance",
+        "line-angle",
+    ] {
         let b = builtin::get(name).expect("built in");
         let mut s = Scenario::from_toml(b.text, b.name).expect("valid");
         s.stop_error = 0.0;

@@ -45,7 +45,8 @@ pub(super) fn push_point_line_distance(
     else {
         return Err(out_of_range("point-line distance targets"));
     };
-    let (p, l) = (points.get(point).ok_or(out_of_range("point"))?, lines.get(line).ok_or(out_of_range("line"))?);
+    let (p, l) =
+        (points.get(point).ok_or_else(|| out_of_range("point"))?, lines.get(line).ok_or_else(|| out_of_range("line"))?);
     let (c_p, cd_p) = (current.c_m_o[t].transform_point(p), desired.c_m_o[t].transform_point(p));
     let (x, y, _, _) = current.point(cams, t, point, &c_p)?;
     let (xd, yd, _, _) = desired.point(cams, t, point, &cd_p)?;
@@ -66,7 +67,8 @@ pub(super) fn push_line_angle(
     (t, lines): (usize, &[Line3]),
     [a, b]: [usize; 2],
 ) -> Result<()> {
-    let (l1, l2) = (lines.get(a).ok_or(out_of_range("line"))?, lines.get(b).ok_or(out_of_range("line"))?);
+    let (l1, l2) =
+        (lines.get(a).ok_or_else(|| out_of_range("line"))?, lines.get(b).ok_or_else(|| out_of_range("line"))?);
     let view = |pose: &Pose, noise: &mut Option<(f64, &mut vservo_core::testing::Lcg)>| -> Result<LineAngleFeature> {
         let m1 = measured_line(cams, LineFeature::from_line3(pose, l1)?, noise)?;
         let m2 = measured_line(cams, LineFeature::from_line3(pose, l2)?, noise)?;
