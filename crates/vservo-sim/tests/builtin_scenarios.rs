@@ -591,4 +591,27 @@ fn stack_level_0_decreases_exponentially_level_1_is_partly_met() {
     assert!(e0 < 1e-6, "{e0}");
     assert!(e1 > 0.05, "level 1 cannot be met: {e1}");
     assert!((e1 - e1_before).abs() < 1e-3 * e1, "level 1 has settled: {e1_before} -> {e1}");
+
+/// The relation features and the stereo pair (issue 10): the point ends on
+/// the line, the image angle at its desired value, the rig at the pose
+/// (the noise, calibration and key checks: `tests/relation_features.rs`).
+#[test]
+fn point_line_distance_line_angle_and_stereo_points() {
+    for name in ["point-line-distance", "line-angle", "stereo-points"] {
+        let s = scenario(name);
+        let (r, rec) = run_scenario(&s);
+        assert_eq!(r.outcome, Outcome::Converged, "{name}: {}", r.message);
+        let (ranks, n) = (rec.rows().iter().map(|r| r.rank), if name == "stereo-points" { 6 } else { 1 });
+        assert!(ranks.clone().all(|k| k == n), "{name}: rank {n} all along");
+        match name {
+            // Measured 619, 561 and 634 iterations.
+            "point-line-distance" => assert!((600..640).contains(&r.iterations), "{}", r.iterations),
+            "line-angle" => assert!((540..580).contains(&r.iterations), "{}", r.iterations),
+            _ => {
+                assert!((615..655).contains(&r.iterations), "{}", r.iterations);
+                let (dt, dr) = pose_error(&s, &r);
+                assert!(dt < 1e-5 && dr < 1e-5, "{dt} {dr}");
+            }
+        }
+    }
 }
