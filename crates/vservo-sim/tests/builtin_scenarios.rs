@@ -591,6 +591,7 @@ fn stack_level_0_decreases_exponentially_level_1_is_partly_met() {
     assert!(e0 < 1e-6, "{e0}");
     assert!(e1 > 0.05, "level 1 cannot be met: {e1}");
     assert!((e1 - e1_before).abs() < 1e-3 * e1, "level 1 has settled: {e1_before} -> {e1}");
+}
 
 /// The relation features and the stereo pair (issue 10): the point ends on
 /// the line, the image angle at its desired value, the rig at the pose

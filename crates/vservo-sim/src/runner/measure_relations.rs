@@ -144,7 +144,7 @@ pub(super) fn measure_views(
         let (ci_p, cdi_p) = (m.transform_point(c_p), m.transform_point(cd_p));
         let (x, y, u, v) =
             if i == 0 { view.point(cams, t, index, &ci_p)? } else { image_point(cams, &ci_p, &mut view.noise)? };
-        if i > 0 && !cams.image.contains(u, v) {
+        if i > 0 && !cams.in_image(u, v) {
             return Err(Error::Degenerate(format!("point {index} of target {t} left the image of rig camera {i}")));
         }
         *slot = PointFeature::new(x, y, depth_for(depth, ci_p.z, cdi_p.z))?;
