@@ -217,7 +217,7 @@ fn local_minimum_with_current_global_with_desired() {
     let (dt, _) = pose_error(&s, &r);
     assert!(dt > 0.01, "the camera is away from the goal: {dt} m");
     for l in [InteractionChoice::Desired, InteractionChoice::Mean] {
-        s.control.interaction = l;
+        s.control.interaction = l.into();
         let (r, _) = run_scenario(&s);
         assert_eq!(r.outcome, Outcome::Converged, "{l:?}: {}", r.message);
         let (dt, dr) = pose_error(&s, &r);

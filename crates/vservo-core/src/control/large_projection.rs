@@ -187,6 +187,12 @@ impl ProjectedMotionLaw {
         Ok(s)
     }
 
+    /// The SVD of the last Jacobian `J` [`compute`](Self::compute) was
+    /// given (its rank and condition number, for reports).
+    pub fn svd(&self) -> &JacobiSvd {
+        &self.svd
+    }
+
     /// Writes the command `u` (`n` values) for the Jacobian `j` (`m x n`),
     /// the error `e` (`m`) and the desired secondary motion `u2` (`n`).
     ///

@@ -122,14 +122,15 @@ impl<'a> SimulationBuilder<'a> {
         let servo = Servo::new(servo_config(&scenario.control, scenario.dt, mounting)?)?;
         let n = robot.dof();
         let n_control = if mounting == Mounting::FreeCamera { 6 } else { n };
-        let secondary = Secondaries::new(&scenario.secondary, robot.as_ref(), n_control)?;
+        let secondary = Secondaries::new(&scenario.secondary, &scenario.robot, robot.as_ref(), n_control)?;
         let n_targets = targets.len();
         let pose_source = super::pose_source::PoseSource::new(scenario, &geometry, &cams, &desired_c_m_o)?;
         let camera = super::camera_loop::CameraLoop::new(scenario, &geometry, &cams, &desired_c_m_o)?;
         // Room for the scenario's rows and a generous share for the user's
         // features (a task grows when it must).
         let rows = 32 + 32 * self.features.len();
-        Ok(Simulation {
+        let large = super::law::LargeProjection::new(scenario, n_control)?;
+        let mut sim = Simulation {
             scenario: scenario.clone(),
             cams,
             geometry,
@@ -154,12 +155,16 @@ impl<'a> SimulationBuilder<'a> {
             estimated_c_m_o: vec![Pose::identity(); n_targets],
             camera,
             controller_arm: if self_robot_given { None } else { world::controller_arm(scenario)? },
-        })
+            estimation: super::estimation::Estimation::new(scenario),
+            large,
+        };
+        sim.learn_interaction()?;
+        Ok(sim)
     }
 }
 
 fn servo_config(c: &ControlSpec, dt: f64, mounting: Mounting) -> Result<ServoConfig, SimError> {
-    let interaction = c.interaction;
+    let interaction = c.interaction.choice();
     let gain = match c.gain {
         GainSpec::Constant(l) => Gain::Constant(l),
         GainSpec::Adaptive([l0, linf, lp0]) => Gain::adaptive(l0, linf, lp0)?,

@@ -30,6 +30,9 @@
 mod builder;
 mod camera_loop;
 mod contour;
+mod estimation;
+mod joint_space;
+mod law;
 mod measure;
 mod outcome;
 pub(crate) mod pose_source;
@@ -149,6 +152,8 @@ pub struct Simulation {
     /// The arm with the estimated hand-eye transform (`estimated_e_m_c`),
     /// whose `c_J` the law uses.
     controller_arm: Option<crate::SerialArm>,
+    estimation: Option<estimation::Estimation>,
+    large: Option<law::LargeProjection>,
 }
 
 impl Simulation {
@@ -435,6 +440,7 @@ impl Simulation {
             if known {
                 self.known_target_motion(t)?;
             }
+            self.supply_estimate()?;
             // 3. Control law.
             if !free {
                 match &mut self.controller_arm {
@@ -446,20 +452,8 @@ impl Simulation {
                 }
                 self.servo.set_robot_jacobian(&Matrix6::identity(), &self.jacobian)?;
             }
-            let out = match &mut self.secondary {
-                Some(sec) => {
-                    sec.observe(self.robot.as_ref())?;
-                    self.servo.compute_with_secondary(&self.task, &*sec)?
-                }
-                None => self.servo.compute(&self.task)?,
-            };
-            let e_norm = out.error_norm();
-            let v = *out.velocity();
-            let local_minimum = out.local_minimum();
-            // Only the recording reads it (on the fast path it costs an SVD).
-            let condition = if recording.is_some() { out.condition_number() } else { f64::NAN };
-            let rank = out.rank();
-            let secondary_cost = out.secondary_cost();
+            let law::LawOutput { e_norm, v, local_minimum, condition, rank, secondary_cost } =
+                self.control_law(recording.is_some())?;
             last_error = e_norm;
             let min_eig = if options.analysis { self.stability_margin() } else { None };
             // 5. Robot motion.
@@ -468,15 +462,18 @@ impl Simulation {
             }
             let report = {
                 let command =
-                    if free { Command::CameraScrew(v) } else { Command::Joints(self.servo.output().command()) };
+                    if free { Command::CameraScrew(v) } else { Command::Joints(law::joint_command(&self.large, &self.servo)) };
                 self.robot.step(&command, dt)?
             };
             if let Some(sec) = &mut self.secondary {
                 sec.advance(&report.applied_camera_screw, dt);
             }
+            if let Some(est) = &mut self.estimation {
+                est.applied(&report.applied_camera_screw);
+            }
             let mut q_dot = [0.0; crate::MAX_JOINTS];
             if !free {
-                for (a, c) in q_dot.iter_mut().zip(self.servo.output().command()) {
+                for (a, c) in q_dot.iter_mut().zip(law::joint_command(&self.large, &self.servo)) {
                     *a = c * report.saturation;
                 }
                 self.servo.set_measured_velocity(&q_dot[..inputs])?;

@@ -1,20 +1,127 @@
 //! The `[[secondary]]` tasks of a scenario, combined into one
-//! [`SecondaryTask`] that the servo projects onto the null space of the
-//! visual task (seed 000, "Hybrid tasks", "Example of secondary tasks").
+//! [`SecondaryTask`] that the law projects (seed 000, "Hybrid tasks",
+//! "Example of secondary tasks"): by `I − Ĵ⁺Ĵ`, or by the large projector
+//! (`runner/law.rs`).
 
-use crate::{MAX_JOINTS, Robot, SimError, scenario::SecondarySpec};
-use vservo_core::{
-    Screw,
-    control::{AxialTrajectory, JointLimitAvoidance, SecondaryTask},
+use super::joint_space::{camera_coordinates, camera_gradient};
+use crate::{
+    JointKind, MAX_JOINTS, Robot, SimError,
+    scenario::{RobotSpec, SecondarySpec},
 };
+use vservo_core::{
+    Pose, Screw,
+    control::{AxialTrajectory, ConstantMotion, JointLimitAvoidance, SecondaryTask},
+};
+
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// How the configuration `q` moves with the control variables `u`
+/// (`runner/joint_space.rs`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum JointMap {
+    /// `q̇ = u` (arms, pan-tilt heads).
+    Identity,
+    /// Unicycle `q = [x, y, θ(, pan)]`, `u = (v, ω(, ṗ))`.
+    Unicycle,
+    /// Free camera `q = (f_t_c, Rxyz)`, `u` the camera screw.
+    FreeCamera,
+}
+
+/// Joint-limit avoidance on the coordinates of `q` with finite limits.
+#[derive(Debug, Clone)]
+struct Limits {
+    task: JointLimitAvoidance,
+    /// Indices in `q` of the limited coordinates.
+    index: Vec<usize>,
+    map: JointMap,
+    /// `q` at the last observation (full).
+    q: [f64; MAX_JOINTS],
+    /// The camera pose at the last observation (free camera).
+    f_m_c: Pose,
+}
+
+impl Limits {
+    fn new(q: &[f64], lo: &[f64], hi: &[f64], map: JointMap, rho: f64) -> Result<Self, SimError> {
+        let index: Vec<usize> = (0..q.len()).filter(|&i| lo[i].is_finite() && hi[i].is_finite()).collect();
+        if index.is_empty() {
+            return Err(SimError::InvalidParameter {
+                what: "secondary task",
+                reason: "joint-limit avoidance needs a coordinate with finite limits",
+            });
+        }
+        let pick = |v: &[f64]| index.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+        let mut s = Self {
+            task: JointLimitAvoidance::new(&pick(lo), &pick(hi), rho, 1.0)?,
+            index,
+            map,
+            q: [0.0; MAX_JOINTS],
+            f_m_c: Pose::identity(),
+        };
+        s.set(q, &Pose::identity())?;
+        Ok(s)
+    }
+
+    fn set(&mut self, q: &[f64], f_m_c: &Pose) -> Result<(), SimError> {
+        let n = q.len().min(MAX_JOINTS);
+        self.q[..n].copy_from_slice(&q[..n]);
+        self.f_m_c = *f_m_c;
+        let mut sub = [0.0; MAX_JOINTS];
+        for (s, &i) in sub.iter_mut().zip(&self.index) {
+            *s = self.q[i];
+        }
+        self.task.set_joints(&sub[..self.index.len()])?;
+        Ok(())
+    }
+
+    fn observe(&mut self, robot: &dyn Robot) -> Result<(), SimError> {
+        let f_m_c = robot.f_m_c();
+        if self.map == JointMap::FreeCamera {
+            self.set(&camera_coordinates(&f_m_c), &f_m_c)
+        } else {
+            self.set(robot.joint_positions(), &f_m_c)
+        }
+    }
+
+    /// `g_u = Gᵀ g_q` into `g` (`n` control variables).
+    fn terms(&self, g: &mut [f64]) {
+        let (mut sub, mut dsub) = ([0.0; MAX_JOINTS], [0.0; MAX_JOINTS]);
+        let m = self.index.len();
+        self.task.terms(&mut sub[..m], &mut dsub[..m]);
+        let mut g_q = [0.0; MAX_JOINTS];
+        for (&i, s) in self.index.iter().zip(&sub) {
+            g_q[i] = *s;
+        }
+        g.fill(0.0);
+        match self.map {
+            JointMap::Identity => {
+                let n = g.len();
+                g.copy_from_slice(&g_q[..n]);
+            }
+            JointMap::Unicycle => {
+                let th = self.q[2];
+                g[0] = th.cos() * g_q[0] + th.sin() * g_q[1];
+                g[1] = g_q[2];
+                if g.len() > 2 {
+                    g[2] = g_q[3];
+                }
+            }
+            JointMap::FreeCamera => {
+                let g6: [f64; 6] = std::array::from_fn(|i| g_q[i]);
+                camera_gradient(&self.f_m_c, &g6, g);
+            }
+        }
+    }
+}
 
 /// One secondary task with its weight.
 #[derive(Debug, Clone)]
 enum Item {
     /// Constant velocity along the optical axis (free camera).
     Axial(AxialTrajectory, f64),
-    /// Joint-limit avoidance (arms).
-    Joints(JointLimitAvoidance, f64),
+    /// Joint-limit avoidance.
+    Joints(Box<Limits>, f64),
+    /// A constant desired motion of the control variables.
+    Motion(ConstantMotion, f64),
 }
 
 /// Every secondary task of a scenario: the gradients and costs are the
@@ -26,14 +133,33 @@ pub(super) struct Secondaries {
     n: usize,
 }
 
+/// For each robot input of the scenario's `[robot]`: true when it is an
+/// angular rate (given in °/s in `joint_velocity`).
+fn angular_inputs(spec: &RobotSpec, n: usize) -> Vec<bool> {
+    match spec {
+        RobotSpec::Arm { model, .. } | RobotSpec::EyeToHand { model, .. } => match model.build() {
+            Ok(arm) => arm.joints().iter().map(|j| j.kind == JointKind::Revolute).collect(),
+            Err(_) => vec![true; n],
+        },
+        RobotSpec::Unicycle { .. } => (0..n).map(|i| i > 0).collect(),
+        RobotSpec::PanTilt { .. } | RobotSpec::FreeCamera { .. } => vec![true; n],
+    }
+}
+
 impl Secondaries {
     /// From the scenario's `[[secondary]]` list, for a robot with `n`
     /// control variables (the camera screw, 6, for a free camera). `None`
     /// when the list is empty.
-    pub(super) fn new(specs: &[SecondarySpec], robot: &dyn Robot, n: usize) -> Result<Option<Self>, SimError> {
+    pub(super) fn new(
+        specs: &[SecondarySpec],
+        robot_spec: &RobotSpec,
+        robot: &dyn Robot,
+        n: usize,
+    ) -> Result<Option<Self>, SimError> {
         if specs.is_empty() {
             return Ok(None);
         }
+        let free = matches!(robot.mounting(), vservo_core::control::Mounting::FreeCamera);
         let mut items = Vec::with_capacity(specs.len());
         for spec in specs {
             items.push(match spec {
@@ -46,30 +172,70 @@ impl Secondaries {
                     }
                     Item::Axial(AxialTrajectory::new(*speed)?, *weight)
                 }
-                SecondarySpec::JointLimits { activation, weight } => {
-                    let limits = robot.joint_limits();
-                    if limits.len() != n {
-                        return Err(SimError::InvalidParameter {
-                            what: "secondary task",
-                            reason: "joint-limit avoidance needs one joint position per control variable (an arm)",
-                        });
-                    }
-                    let q_min: Vec<f64> = limits.iter().map(|l| l.min).collect();
-                    let q_max: Vec<f64> = limits.iter().map(|l| l.max).collect();
-                    let mut task = JointLimitAvoidance::new(&q_min, &q_max, *activation, 1.0)?;
-                    task.set_joints(robot.joint_positions())?;
-                    Item::Joints(task, *weight)
+                SecondarySpec::JointLimits { activation, weight, min, max } => {
+                    let limits = match (free, min, max) {
+                        (true, Some(lo), Some(hi)) => {
+                            let unit = |i: usize| if i < 3 { 1.0 } else { DEG };
+                            let lo: Vec<f64> = lo.iter().enumerate().map(|(i, x)| x * unit(i)).collect();
+                            let hi: Vec<f64> = hi.iter().enumerate().map(|(i, x)| x * unit(i)).collect();
+                            let mut l = Limits::new(&[0.0; 6], &lo, &hi, JointMap::FreeCamera, *activation)?;
+                            l.observe(robot)?;
+                            l
+                        }
+                        (true, _, _) => {
+                            return Err(SimError::InvalidParameter {
+                                what: "secondary task",
+                                reason: "joint-limit avoidance of the free camera needs min and max",
+                            });
+                        }
+                        (false, _, _) => {
+                            let q = robot.joint_positions();
+                            let lo: Vec<f64> = robot.joint_limits().iter().map(|l| l.min).collect();
+                            let hi: Vec<f64> = robot.joint_limits().iter().map(|l| l.max).collect();
+                            let map = if q.len() == n {
+                                JointMap::Identity
+                            } else if matches!(robot_spec, RobotSpec::Unicycle { .. }) && q.len() == n + 1 {
+                                JointMap::Unicycle
+                            } else {
+                                return Err(SimError::InvalidParameter {
+                                    what: "secondary task",
+                                    reason: "joint-limit avoidance needs one coordinate per input (or a unicycle)",
+                                });
+                            };
+                            Limits::new(q, &lo, &hi, map, *activation)?
+                        }
+                    };
+                    Item::Joints(Box::new(limits), *weight)
+                }
+                SecondarySpec::Motion { velocity, joint_velocity, weight } => {
+                    let u2: Vec<f64> = match (velocity, joint_velocity) {
+                        (Some(v), None) if n == 6 && free => {
+                            v.iter().enumerate().map(|(i, x)| if i < 3 { *x } else { x * DEG }).collect()
+                        }
+                        (None, Some(q)) if q.len() == n && !free => {
+                            let ang = angular_inputs(robot_spec, n);
+                            q.iter().zip(ang).map(|(x, a)| if a { x * DEG } else { *x }).collect()
+                        }
+                        _ => {
+                            return Err(SimError::InvalidParameter {
+                                what: "secondary task",
+                                reason: "a motion needs velocity (free camera) or joint_velocity (one value per robot input)",
+                            });
+                        }
+                    };
+                    Item::Motion(ConstantMotion::new(&u2)?, *weight)
                 }
             });
         }
         Ok(Some(Self { items, n }))
     }
 
-    /// Reads the robot state before the control law (joint positions).
+    /// Reads the robot state before the control law (joint positions, the
+    /// camera pose).
     pub(super) fn observe(&mut self, robot: &dyn Robot) -> Result<(), SimError> {
         for item in &mut self.items {
             if let Item::Joints(task, _) = item {
-                task.set_joints(robot.joint_positions())?;
+                task.observe(robot)?;
             }
         }
         Ok(())
@@ -97,12 +263,17 @@ impl SecondaryTask for Secondaries {
         let n = self.n.min(MAX_JOINTS).min(g.len()).min(dg_dt.len());
         let (mut gi, mut di) = ([0.0; MAX_JOINTS], [0.0; MAX_JOINTS]);
         for item in &self.items {
+            di[..n].fill(0.0);
             let w = match item {
                 Item::Axial(task, w) => {
                     task.terms(&mut gi[..n], &mut di[..n]);
                     *w
                 }
                 Item::Joints(task, w) => {
+                    task.terms(&mut gi[..n]);
+                    *w
+                }
+                Item::Motion(task, w) => {
                     task.terms(&mut gi[..n], &mut di[..n]);
                     *w
                 }
@@ -119,7 +290,8 @@ impl SecondaryTask for Secondaries {
             .iter()
             .map(|item| match item {
                 Item::Axial(task, w) => w * task.cost(),
-                Item::Joints(task, w) => w * task.cost(),
+                Item::Joints(task, w) => w * task.task.cost(),
+                Item::Motion(task, w) => w * task.cost(),
             })
             .sum()
     }

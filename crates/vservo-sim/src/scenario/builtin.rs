@@ -31,6 +31,16 @@ pub const ALL: &[Builtin] = &[
         "ibvs-4-points-saturated",
         "The README example with tight speed limits applied per component (saturation = scale-components)"
     ),
+    builtin!("ibvs-broyden", "The README example with L̂ estimated on-line (Broyden), started from L at the start pose"),
+    builtin!("ibvs-learned", "The README example with L̂ learned off-line from 12 exploratory motions at the goal"),
+    builtin!(
+        "secondary-large-projector",
+        "4-point IBVS with a secondary motion: the large projector (Marey & Chaumette 2010) lets it act"
+    ),
+    builtin!(
+        "free-camera-joint-limits",
+        "One centred point: joint-limit avoidance keeps the free camera's x inside its bound"
+    ),
     builtin!("rotation-180-current", "180° about the optical axis, L = current: the camera retreats along its axis"),
     builtin!(
         "rotation-180-desired",

@@ -3,9 +3,8 @@
 use serde::{Deserialize, Deserializer, Serialize, Serializer, de};
 use std::fmt;
 
-/// Interaction-matrix choice: core's type itself (`"current"`,
-/// `"desired"`, `"mean"`; `"supplied"` needs a matrix given in code and is
-/// refused in a file).
+/// Core's interaction-matrix choice, which `[control] interaction`
+/// ([`InteractionSpec`](super::InteractionSpec)) maps to.
 pub use vservo_core::control::InteractionChoice;
 
 /// The gain: `gain = 0.5` (constant λ, 1/s) or
@@ -111,9 +110,19 @@ pub struct KalmanSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct ControlSpec {
-    /// `L̂` choice (default `current`).
+    /// `L̂` choice (default `current`): core's choices, or `broyden` /
+    /// `learned`.
     #[serde(default)]
-    pub interaction: InteractionChoice,
+    pub interaction: super::InteractionSpec,
+    /// The Broyden update (with `interaction = "broyden"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub broyden: Option<super::BroydenSpec>,
+    /// The off-line learning (with `interaction = "learned"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub learning: Option<super::LearningSpec>,
+    /// Projector of the `[[secondary]]` tasks (default `classical`).
+    #[serde(default, skip_serializing_if = "super::ProjectorSpec::is_classical")]
+    pub projector: super::ProjectorSpec,
     /// Gain (default 0.5).
     #[serde(default)]
     pub gain: GainSpec,

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 mod arm;
 mod control;
+mod estimation;
 mod feature;
 mod image;
 mod pose;
@@ -14,6 +15,7 @@ mod transform;
 
 pub use arm::*;
 pub use control::*;
+pub use estimation::*;
 pub use feature::*;
 pub use image::*;
 pub use pose::*;
@@ -319,11 +321,39 @@ pub enum SecondarySpec {
         #[serde(default = "one")]
         weight: f64,
     },
-    /// Joint-limit avoidance (arms).
+    /// Joint-limit avoidance (Marchand et al. 1996) on the robot's
+    /// configuration `q`: arm joints, pan-tilt joints, the unicycle's pan,
+    /// or the free camera's pose in the world (`min`, `max`).
     JointLimits {
         /// Activation threshold as a fraction of each joint range (default 0.1).
         #[serde(default = "tenth")]
         activation: f64,
+        /// Weight (default 1).
+        #[serde(default = "one")]
+        weight: f64,
+        /// Free camera only (required there): lower bounds of
+        /// `q = (x, y, z, a, b, c)`, the camera position in the world (m)
+        /// and its Rxyz angles (°, `f_R_c = Rx(a) Ry(b) Rz(c)`); `-inf`
+        /// leaves a coordinate free.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        min: Option<[f64; 6]>,
+        /// Free camera only: upper bounds of `q` (m, °); `inf` leaves a
+        /// coordinate free.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max: Option<[f64; 6]>,
+    },
+    /// A constant desired motion `u₂` projected by `[control] projector`
+    /// (core's `ConstantMotion`): the camera screw `velocity` for the free
+    /// camera, or the robot's input velocities `joint_velocity`.
+    Motion {
+        /// Free camera: `[vx, vy, vz, wx, wy, wz]` in the camera frame (m/s
+        /// and °/s).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<[f64; 6]>,
+        /// Robots: one value per input (°/s for revolute joints and angular
+        /// rates, m/s for prismatic joints and the unicycle's forward speed).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        joint_velocity: Option<Vec<f64>>,
         /// Weight (default 1).
         #[serde(default = "one")]
         weight: f64,

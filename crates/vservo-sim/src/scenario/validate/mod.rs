@@ -2,6 +2,7 @@
 //! kinds they are given with, targets in front of the camera. Each problem
 //! names its key path; `locate` turns it into a line.
 
+mod estimation;
 mod feature;
 mod image;
 mod pose;
@@ -204,32 +205,8 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
             "the saturation rule applies to the speed limits of the free-camera robot (max_linear_speed, max_angular_speed_deg)",
         ));
     }
-    for (i, sec) in s.secondary.iter().enumerate() {
-        match sec {
-            SecondarySpec::OpticalAxis { speed, weight } => {
-                finite(&format!("secondary[{i}].speed"), &[*speed])?;
-                positive(&format!("secondary[{i}].weight"), *weight)?;
-                if !matches!(s.robot, RobotSpec::FreeCamera { .. }) {
-                    return Err(issue(
-                        format!("secondary[{i}].kind"),
-                        "motion along the optical axis is a camera-screw task: it needs the free-camera robot",
-                    ));
-                }
-            }
-            SecondarySpec::JointLimits { activation, weight } => {
-                if !(*activation > 0.0 && *activation < 0.5) {
-                    return Err(issue(
-                        format!("secondary[{i}].activation"),
-                        "must be in (0, 0.5): a fraction of each joint range",
-                    ));
-                }
-                positive(&format!("secondary[{i}].weight"), *weight)?;
-                if !matches!(s.robot, RobotSpec::Arm { .. } | RobotSpec::EyeToHand { .. }) {
-                    return Err(issue(format!("secondary[{i}].kind"), "joint-limit avoidance needs an arm robot"));
-                }
-            }
-        }
-    }
+    estimation::check_estimation(s)?;
+    estimation::check_secondary(s)?;
     check_pose(s)?;
     check_image(s)?;
     if let Some(w) = &s.sweep {
