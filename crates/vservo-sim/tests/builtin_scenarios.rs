@@ -505,3 +505,150 @@ fn homography_2half_d_converges() {
     assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
     assert!(dt < 1e-5 && dr < 1e-5, "{dt} m, {dr} rad");
 }
+
+/// The stacked `L` of the four points of the README target seen from
+/// `c_m_o` (the oracle of the estimated `L̂`).
+fn four_points_interaction(c_m_o: &Pose) -> nalgebra::DMatrix<f64> {
+    use vservo_core::feature::{PointFeature, VisualFeature, rows_mut};
+    let pts = [[-0.1, -0.1], [0.1, -0.1], [0.1, 0.1], [-0.1, 0.1]].map(|[x, y]| nalgebra::Point3::new(x, y, 0.0));
+    let mut l = nalgebra::DMatrix::zeros(8, 6);
+    for (i, p) in pts.iter().enumerate() {
+        PointFeature::from_object_point(c_m_o, p).expect("in front").interaction(rows_mut(&mut l, 2 * i, 2));
+    }
+    l
+}
+
+/// `ibvs-broyden`: started from `L̂₀ = L(start)`, 25% (relative Frobenius)
+/// away from `L*`, the Broyden estimate converges to the goal (measured:
+/// 645 iterations), where the same `L̂₀` kept constant (`learned` at the
+/// start pose, within 1e-3 of `L(start)`) has not converged after 1000
+/// iterations (measured ‖e‖ = 7.8e-3).
+#[test]
+fn broyden_converges_where_its_frozen_start_does_not() {
+    let s = scenario("ibvs-broyden");
+    let mut sim = Simulation::new(&s).expect("valid");
+    let r = sim.run(RunOptions::default()).expect("runs");
+    println!("ibvs-broyden: {} after {} iterations", r.outcome, r.iterations);
+    assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+    assert!((600..700).contains(&r.iterations), "{}", r.iterations);
+    let (dt, dr) = pose_error(&s, &r);
+    assert!(dt < 1e-5 && dr < 1e-5, "{dt:e} m, {dr:e} rad");
+    let l_star = four_points_interaction(&s.desired_pose().expect("pose"));
+    let l0 = four_points_interaction(&s.initial_pose());
+    let rel0 = (&l0 - &l_star).norm() / l_star.norm();
+    assert!((0.2..0.3).contains(&rel0), "{rel0}");
+    let estimate = sim.estimated_interaction().expect("Broyden estimate");
+    assert!((estimate - &l0).norm() > 1e-3 * l0.norm(), "the estimate moved away from L̂₀");
+    // The same L̂₀, constant.
+    let mut frozen = scenario("ibvs-learned");
+    frozen.control.learning.as_mut().expect("learning").at = vservo_sim::scenario::LearningPose::Start;
+    let mut sim = Simulation::new(&frozen).expect("valid");
+    let learned = sim.estimated_interaction().expect("learned").clone();
+    assert!((&learned - &l0).norm() < 1e-3 * l0.norm());
+    let rf = sim.run(RunOptions::default()).expect("runs");
+    println!("constant L(start): {} after {} iterations, ‖e‖ = {:.2e}", rf.outcome, rf.iterations, rf.final_error);
+    assert_eq!(rf.outcome, Outcome::IterationLimit, "{}", rf.message);
+    assert!(rf.final_error > 1e-3, "{}", rf.final_error);
+}
+
+/// `ibvs-learned`: 12 exploratory motions (±5 mm, ±0.5°) at the goal
+/// learn `L*` to a relative Frobenius error below 1e-3 (measured 1.5e-4,
+/// the finite-difference error), and the servo converges (668
+/// iterations). With the scenario's noise model the same learning gives
+/// 8.0e-3 at 0.1 px and 4.0e-2 at 0.5 px (bounds 2e-2 and 8e-2).
+#[test]
+fn learned_interaction_matches_l_star_and_converges() {
+    let s = scenario("ibvs-learned");
+    let l_star = four_points_interaction(&s.desired_pose().expect("pose"));
+    let mut sim = Simulation::new(&s).expect("valid");
+    let rel = |l: &nalgebra::DMatrix<f64>| (l - &l_star).norm() / l_star.norm();
+    let e = rel(sim.estimated_interaction().expect("learned"));
+    println!("learned L̂: relative error {e:.2e}");
+    assert!(e < 1e-3, "{e}");
+    let r = sim.run(RunOptions::default()).expect("runs");
+    assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+    let (dt, dr) = pose_error(&s, &r);
+    assert!(dt < 1e-5 && dr < 1e-5, "{dt:e} m, {dr:e} rad");
+    for (sigma, bound) in [(0.1, 2e-2), (0.5, 8e-2)] {
+        let mut noisy = s.clone();
+        noisy.noise.pixel_sigma = sigma;
+        let e = rel(Simulation::new(&noisy).expect("valid").estimated_interaction().expect("learned"));
+        println!("learned L̂ at {sigma} px: relative error {e:.2e}");
+        assert!(e < bound && e > 1e-3, "{sigma} px: {e}");
+    }
+    // Too few motions, or too small ones, are refused.
+    let mut few = s.clone();
+    few.control.learning.as_mut().expect("learning").samples = 5;
+    let err = Simulation::new(&few).err().expect("refused").to_string();
+    assert!(err.contains("control.learning.samples"), "{err}");
+}
+
+/// `secondary-large-projector`: the 4-point task has rank 6, so the
+/// classical projector lets none of the secondary motion through (the
+/// first command with and without it differ by < 1e-12; measured 3e-17),
+/// while the large projector (σ = 1 at ‖e‖ = 0.47 ≥ e1) lets 82% of it
+/// act (bound > 0.5; measured 0.823) and still decreases the norm as
+/// `d‖e‖/dt = −λ‖e‖` (first-step ratio 0.980 = 1 − λ dt, to 1e-3). Both
+/// converge to the goal.
+#[test]
+fn large_projector_lets_the_secondary_motion_act() {
+    use vservo_sim::scenario::{ProjectorSpec, SecondarySpec};
+    let s = scenario("secondary-large-projector");
+    let first_command = |s: &Scenario, u2: [f64; 6]| {
+        let mut one = s.clone();
+        one.max_iterations = 1;
+        if let SecondarySpec::Motion { velocity, .. } = &mut one.secondary[0] {
+            *velocity = Some(u2);
+        }
+        let mut sim = Simulation::new(&one).expect("valid");
+        let r = sim.run(RunOptions { record: true, ..RunOptions::default() }).expect("runs");
+        (r.recording.expect("recorded").rows()[0].commanded, sim.last_projection())
+    };
+    let u2 = [0.05, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let (with, p) = first_command(&s, u2);
+    let (without, _) = first_command(&s, [0.0; 6]);
+    let p = p.expect("large projector");
+    println!("large: σ = {}, fraction {:.3}, ‖Δv‖ = {:.3e}", p.switch, p.secondary_fraction, (with - without).norm());
+    assert_eq!(p.switch, 1.0);
+    assert!(p.secondary_fraction > 0.5, "{}", p.secondary_fraction);
+    assert!((with - without).norm() > 0.5 * 0.05, "{}", (with - without).norm());
+    let mut classical = s.clone();
+    classical.control.projector = ProjectorSpec::Classical;
+    let (with, p) = first_command(&classical, u2);
+    let (without, _) = first_command(&classical, [0.0; 6]);
+    println!("classical: ‖Δv‖ = {:.3e}", (with - without).norm());
+    assert!(p.is_none());
+    assert!((with - without).norm() < 1e-12, "{}", (with - without).norm());
+    for sc in [&s, &classical] {
+        let (r, rec) = run_scenario(sc);
+        assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+        let (dt, dr) = pose_error(sc, &r);
+        assert!(dt < 1e-5 && dr < 1e-5, "{dt:e} m, {dr:e} rad");
+        if sc.control.projector != ProjectorSpec::Classical {
+            let ratio = rec.rows()[1].e_norm / rec.rows()[0].e_norm;
+            assert!((ratio - 0.98).abs() < 1e-3, "{ratio}");
+        }
+    }
+}
+
+/// `free-camera-joint-limits`: centring one point (rank 2) moves the free
+/// camera 9.7 cm along the world x axis without avoidance; with x bounded
+/// to ±5 cm (activation 20%, weight 20) the avoidance keeps it below its
+/// bound (measured 3.1 cm: the camera rotates instead). Both converge.
+#[test]
+fn free_camera_joint_limits_keep_x_inside_its_bound() {
+    let s = scenario("free-camera-joint-limits");
+    let mut free = s.clone();
+    free.secondary.clear();
+    let mut x_max = [0.0; 2];
+    for (i, sc) in [&s, &free].into_iter().enumerate() {
+        let (r, rec) = run_scenario(sc);
+        assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+        // The world frame is the camera's start frame: f_m_c = c0_m_o · c_m_o⁻¹.
+        let c0_m_o = c_m_o(&rec, 0);
+        x_max[i] = rec.rows().iter().map(|row| (c0_m_o * row.c_m_o.inverse()).translation.x).fold(f64::MIN, f64::max);
+    }
+    println!("free camera x: max {:.4} m with avoidance, {:.4} m without", x_max[0], x_max[1]);
+    assert!(x_max[0] < 0.05, "{x_max:?}");
+    assert!(x_max[1] > 0.05, "{x_max:?}");
+}

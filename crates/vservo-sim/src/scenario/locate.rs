@@ -197,6 +197,9 @@ pub(super) fn path_at(text: &str, offset: usize) -> Option<String> {
 /// `feature[1].kind` or `dt`; the table header when the key itself is not
 /// written (a missing key), `(None, None)` when the table is absent too.
 pub(super) fn key_position(text: &str, path: &str) -> (Option<usize>, Option<usize>) {
+    if let Some(found) = sub_table_position(text, path) {
+        return found;
+    }
     // `table.key.sub...`: keys below `key` are in an inline table, located
     // at `key`.
     let mut parts = path.splitn(3, '.');
@@ -253,6 +256,35 @@ pub(super) fn key_position(text: &str, path: &str) -> (Option<usize>, Option<usi
     (header_line, header_line.map(|_| 1))
 }
 
+/// A key of a sub-table header (`[control.broyden]` for
+/// `control.broyden.alpha`, or the header itself for `control.broyden`);
+/// `None` when the text has no such header.
+fn sub_table_position(text: &str, path: &str) -> Option<(Option<usize>, Option<usize>)> {
+    let (table, key) = match text.lines().any(|l| header(l).is_some_and(|(n, _)| n == path)) {
+        true => (path, ""),
+        false => path.rsplit_once('.').filter(|(t, _)| t.contains('.') && !t.contains('['))?,
+    };
+    let mut header_line = None;
+    for (i, line) in text.lines().enumerate() {
+        if let Some((name, _)) = header(line) {
+            if header_line.is_some() {
+                break;
+            }
+            if name == table {
+                if key.is_empty() {
+                    return Some((Some(i + 1), Some(1)));
+                }
+                header_line = Some(i + 1);
+            }
+            continue;
+        }
+        if header_line.is_some() && key_of(line) == Some(key) {
+            return Some((Some(i + 1), Some(line.find(key).map_or(1, |c| c + 1))));
+        }
+    }
+    header_line.map(|l| (Some(l), Some(1)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -273,5 +305,10 @@ mod tests {
         assert_eq!(key_position(TEXT, "initial.t.x"), (Some(5), Some(1)));
         assert_eq!(key_position(TEXT, "feature[1].kind.sub"), (Some(11), Some(3)));
         assert_eq!(line_column(TEXT, 0), (1, 1));
+        let sub = "[control]\ngain = 0.5\n\n[control.broyden]\nalpha = 2.0\n";
+        assert_eq!(key_position(sub, "control.broyden.alpha"), (Some(5), Some(1)));
+        assert_eq!(key_position(sub, "control.broyden.initial"), (Some(4), Some(1)));
+        assert_eq!(key_position(sub, "control.broyden"), (Some(4), Some(1)));
+        assert_eq!(key_position(sub, "control.gain"), (Some(2), Some(1)));
     }
 }

@@ -226,7 +226,7 @@ fn secondary_tasks_are_checked() {
     assert_eq!(s.secondary, vec![SecondarySpec::OpticalAxis { speed: 0.05, weight: 1.0 }]);
     let e = err(&axis.replace("kind = \"optical-axis\"", "kind = \"joint-limits\"").replace("speed = 0.05", ""));
     assert_eq!(e.key.as_deref(), Some("secondary[0].kind"), "{e}");
-    assert!(e.message.contains("arm"), "{e}");
+    assert!(e.message.contains("min and max"), "{e}");
     let on_arm = format!(
         "{}\n[[secondary]]\nkind = \"optical-axis\"\nspeed = 0.05\n",
         with_robot("[robot]\nkind = \"arm\"\nmodel = \"ur5e\"\nq0_deg = [0.0, -100.0, 100.0, -90.0, -90.0, 0.0]\n")

@@ -201,3 +201,129 @@ pub(super) fn check_secondary(s: &Scenario) -> Check {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::{Scenario, ScenarioError};
+
+    const EXAMPLE: &str = include_str!("../../../scenarios/ibvs-4-points.toml");
+
+    fn err(text: &str) -> ScenarioError {
+        Scenario::from_toml(text, "bad.toml").expect_err("must be rejected")
+    }
+
+    /// The key of the error and its line's text contains `needle`.
+    fn at(text: &str, key: &str, needle: &str) -> String {
+        let e = err(text);
+        assert_eq!(e.key.as_deref(), Some(key), "{e}");
+        let line = e.line.unwrap_or_else(|| panic!("no line: {e}"));
+        assert!(text.lines().nth(line - 1).unwrap_or("").contains(needle), "{e}");
+        e.message
+    }
+
+    fn with(interaction: &str, table: &str) -> String {
+        EXAMPLE.replace("interaction = \"current\"", &format!("interaction = \"{interaction}\"")) + table
+    }
+
+    #[test]
+    fn estimated_interactions_are_checked() {
+        for ok in [
+            with("broyden", ""),
+            with("broyden", "\n[control.broyden]\nalpha = 1.0\ninitial = \"current\"\n"),
+            with("learned", "\n[control.learning]\nsamples = 6\nat = \"start\"\n"),
+        ] {
+            let s = Scenario::from_toml(&ok, "ok.toml").expect("valid");
+            let back = Scenario::from_toml(&s.to_toml(), "back.toml").expect("valid");
+            assert_eq!(back, s);
+        }
+        let m = at(&with("broyden", "\n[control.broyden]\nalpha = 1.5\n"), "control.broyden.alpha", "alpha");
+        assert!(m.contains("(0, 1]"), "{m}");
+        let m = at(&with("current", "\n[control.broyden]\nalpha = 0.5\n"), "control.broyden", "broyden");
+        assert!(m.contains("interaction = \"broyden\""), "{m}");
+        let m = at(&with("mean", "\n[control.learning]\nsamples = 8\n"), "control.learning", "learning");
+        assert!(m.contains("\"learned\""), "{m}");
+        let m = at(&with("learned", "\n[control.learning]\nsamples = 5\n"), "control.learning.samples", "samples");
+        assert!(m.contains("rank 6"), "{m}");
+        at(&with("learned", "\n[control.learning]\ntranslation = 0.0\n"), "control.learning.translation", "translation");
+        let e = err(&with("learned", "\n[control.learning]\nat = \"midway\"\n"));
+        assert!(e.message.contains("desired") && e.message.contains("start"), "{e}");
+        // Learning needs 6-dof camera displacements.
+        let head = with("learned", "").replace(
+            "kind = \"free-camera\"\nmax_linear_speed = 1.0        # m/s\nmax_angular_speed_deg = 90.0  # deg/s",
+            "kind = \"pan-tilt\"",
+        );
+        let m = at(&head, "control.interaction", "learned");
+        assert!(m.contains("broyden"), "{m}");
+        let e = err(&with("supplied", ""));
+        assert_eq!(e.key.as_deref(), Some("control.interaction"), "{e}");
+    }
+
+    const MOTION: &str = "\n[[secondary]]\nkind = \"motion\"\nvelocity = [0.05, 0.0, 0.0, 0.0, 0.0, 10.0]\n";
+
+    #[test]
+    fn projector_and_motion_are_checked() {
+        let large = EXAMPLE.replace("gain = 0.5", "gain = 0.5\nprojector = { large = [0.02, 0.2] }");
+        let ok = format!("{large}{MOTION}");
+        let s = Scenario::from_toml(&ok, "ok.toml").expect("valid");
+        assert_eq!(Scenario::from_toml(&s.to_toml(), "b.toml").expect("valid"), s);
+        let m = at(&large, "control.projector", "large");
+        assert!(m.contains("[[secondary]]"), "{m}");
+        let m = at(&ok.replace("[0.02, 0.2]", "[0.2, 0.02]"), "control.projector", "large");
+        assert!(m.contains("e0 < e1"), "{m}");
+        let e = err(&ok.replace("{ large = [0.02, 0.2] }", "\"huge\""));
+        assert!(e.message.contains("classical"), "{e}");
+        let adaptive = ok.replace("gain = 0.5", "gain = { adaptive = [4.0, 0.4, 30.0] }");
+        let m = at(&adaptive, "control.gain", "adaptive");
+        assert!(m.contains("constant gain"), "{m}");
+        at(&ok.replace("gain = 0.5", "gain = 0.5\nintegral = 0.1"), "control.integral", "integral");
+        // A motion in joints on the free camera, a screw on a robot, sizes.
+        let m = at(
+            &format!("{EXAMPLE}\n[[secondary]]\nkind = \"motion\"\njoint_velocity = [1.0, 2.0]\n"),
+            "secondary[0].joint_velocity",
+            "joint_velocity",
+        );
+        assert!(m.contains("velocity = ["), "{m}");
+        let m = at(&format!("{EXAMPLE}\n[[secondary]]\nkind = \"motion\"\n"), "secondary[0].kind", "motion");
+        assert!(m.contains("velocity"), "{m}");
+        let head = EXAMPLE.replace(
+            "kind = \"free-camera\"\nmax_linear_speed = 1.0        # m/s\nmax_angular_speed_deg = 90.0  # deg/s",
+            "kind = \"pan-tilt\"",
+        );
+        let m = at(&format!("{head}{MOTION}"), "secondary[0].velocity", "velocity");
+        assert!(m.contains("2 values"), "{m}");
+        let m = at(
+            &format!("{head}\n[[secondary]]\nkind = \"motion\"\njoint_velocity = [1.0]\n"),
+            "secondary[0].joint_velocity",
+            "joint_velocity",
+        );
+        assert!(m.contains("(2)"), "{m}");
+        Scenario::from_toml(&format!("{head}\n[[secondary]]\nkind = \"motion\"\njoint_velocity = [1.0, -2.0]\n"), "ok")
+            .expect("valid");
+    }
+
+    #[test]
+    fn joint_limits_on_every_robot_with_coordinates() {
+        let head = |robot: &str| {
+            EXAMPLE.replace(
+                "kind = \"free-camera\"\nmax_linear_speed = 1.0        # m/s\nmax_angular_speed_deg = 90.0  # deg/s",
+                robot,
+            ) + "\n[[secondary]]\nkind = \"joint-limits\"\n"
+        };
+        Scenario::from_toml(&head("kind = \"pan-tilt\""), "ok").expect("pan-tilt");
+        Scenario::from_toml(&head("kind = \"unicycle\""), "ok").expect("unicycle with pan");
+        let m = at(&head("kind = \"unicycle\"\npan = false"), "secondary[0].kind", "joint-limits");
+        assert!(m.contains("pan"), "{m}");
+        let m = at(&(head("kind = \"pan-tilt\"") + "min = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n"), "secondary[0].min", "min");
+        assert!(m.contains("free camera only"), "{m}");
+        let free = head("kind = \"free-camera\"");
+        let m = at(&free, "secondary[0].kind", "joint-limits");
+        assert!(m.contains("min and max"), "{m}");
+        let bounds = |lo: &str, hi: &str| format!("{free}min = {lo}\nmax = {hi}\n");
+        Scenario::from_toml(&bounds("[-0.1, -inf, -inf, -inf, -inf, -inf]", "[0.1, inf, inf, inf, inf, inf]"), "ok")
+            .expect("valid");
+        let m = at(&bounds("[0.1, -inf, -inf, -inf, -inf, -inf]", "[0.2, inf, inf, inf, inf, inf]"), "secondary[0].min", "min");
+        assert!(m.contains("q = 0"), "{m}");
+        let m = at(&bounds("[-inf, -inf, -inf, -inf, -inf, -inf]", "[inf, inf, inf, inf, inf, inf]"), "secondary[0].min", "min");
+        assert!(m.contains("finite"), "{m}");
+    }
+}
