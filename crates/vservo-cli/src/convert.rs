@@ -3,7 +3,7 @@
 use vservo::Pose;
 use vservo::sim::runner::{RunResult, Simulation};
 use vservo::sim::scenario::{
-    DepthSpec, FeedForwardSpec, GainSpec, InteractionChoice, InverseSpec, RobotSpec, Scenario, TargetKind,
+    DepthSpec, FeedForwardSpec, GainSpec, InteractionSpec, InverseSpec, RobotSpec, Scenario, TargetKind,
 };
 
 use vservo::report::JointSeries;
@@ -188,12 +188,33 @@ pub fn summary(s: &Scenario, result: &RunResult) -> Vec<(String, String)> {
     rows.push(("features".into(), features.join(", ")));
     let c = &s.control;
     let l_hat = match c.interaction {
-        InteractionChoice::Current => "L̂ = L (current)",
-        InteractionChoice::Desired => "L̂ = L* (desired)",
-        InteractionChoice::Mean => "L̂ = ½ (L + L*) (mean)",
-        InteractionChoice::Supplied => "L̂ supplied by the caller",
+        InteractionSpec::Current => "L̂ = L (current)".to_string(),
+        InteractionSpec::Desired => "L̂ = L* (desired)".to_string(),
+        InteractionSpec::Mean => "L̂ = ½ (L + L*) (mean)".to_string(),
+        InteractionSpec::Supplied => "L̂ supplied by the caller".to_string(),
+        InteractionSpec::Broyden => {
+            use vservo::sim::scenario::BroydenInitial;
+            let b = c.broyden.unwrap_or_default();
+            let from = match b.initial {
+                BroydenInitial::Desired => "L*",
+                BroydenInitial::Current => "L at the start",
+            };
+            format!("L̂ estimated on-line (Broyden, α = {}, from {from})", b.alpha)
+        }
+        InteractionSpec::Learned => {
+            use vservo::sim::scenario::LearningPose;
+            let l = c.learning.unwrap_or_default();
+            let at = match l.at {
+                LearningPose::Desired => "desired",
+                LearningPose::Start => "start",
+            };
+            format!("L̂ learned off-line from {} exploratory motions at the {at} pose", l.samples)
+        }
     };
-    rows.push(("interaction matrix".into(), l_hat.into()));
+    rows.push(("interaction matrix".into(), l_hat));
+    if let vservo::sim::scenario::ProjectorSpec::Large([e0, e1]) = c.projector {
+        rows.push(("projector".into(), format!("large (Marey & Chaumette 2010), σ from 0 at ‖e‖ = {e0} to 1 at {e1}")));
+    }
     rows.push((
         "gain λ".into(),
         match c.gain {

@@ -19,7 +19,7 @@ use crate::{MAX_JOINTS, SimError};
 use nalgebra::DMatrix;
 use vservo_core::{
     Screw,
-    control::{InverseMethod, ProjectedMotion, Servo, ProjectedMotionLaw, Projector, SecondaryTask},
+    control::{InverseMethod, ProjectedMotion, ProjectedMotionLaw, Projector, SecondaryTask, Servo},
 };
 
 /// What the law computed, for the rest of the iteration.

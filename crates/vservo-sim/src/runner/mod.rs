@@ -461,8 +461,11 @@ impl Simulation {
                 *b = *q;
             }
             let report = {
-                let command =
-                    if free { Command::CameraScrew(v) } else { Command::Joints(law::joint_command(&self.large, &self.servo)) };
+                let command = if free {
+                    Command::CameraScrew(v)
+                } else {
+                    Command::Joints(law::joint_command(&self.large, &self.servo))
+                };
                 self.robot.step(&command, dt)?
             };
             if let Some(sec) = &mut self.secondary {

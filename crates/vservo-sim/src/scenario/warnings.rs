@@ -75,6 +75,20 @@ impl Scenario {
                 ),
             });
         }
+        if self.control.projector.is_classical()
+            && !self.secondary.is_empty()
+            && matches!(self.robot, super::spec::RobotSpec::FreeCamera { .. })
+        {
+            let rows: usize = self.features.iter().map(|f| super::validate::task_rows(f, &self.targets)).sum();
+            if rows >= 6 {
+                w.push(Warning {
+                    key: "secondary".into(),
+                    message: format!(
+                        "the visual task has {rows} rows: if it has rank 6, the classical projector I − Ĵ⁺Ĵ is zero and the [[secondary]] tasks do nothing; [control] projector = {{ large = [e0, e1] }} lets them act while ‖e‖ is large"
+                    ),
+                });
+            }
+        }
         w
     }
 }
@@ -100,6 +114,9 @@ mod tests {
         assert!(w[0].message.contains("overshoots"), "{}", w[0].message);
         let w = example("gain = { adaptive = [60.0, 0.4, 30.0] }").warnings();
         assert!(w[0].message.contains("2.400 ≥ 2"), "{}", w[0].message);
+        let axis = example("gain = 0.5\n\n[[secondary]]\nkind = \"optical-axis\"\nspeed = 0.05\n").warnings();
+        assert_eq!(axis.len(), 1);
+        assert!(axis[0].key == "secondary" && axis[0].message.contains("8 rows"), "{axis:?}");
         for b in super::super::builtin::ALL {
             let s = Scenario::from_toml(b.text, b.name).expect("valid");
             assert!(s.warnings().is_empty(), "{}: {:?}", b.name, s.warnings());

@@ -69,7 +69,10 @@ pub(super) fn check_estimation(s: &Scenario) -> Check {
     }
     if let ProjectorSpec::Large([e0, e1]) = c.projector {
         if !(e0.is_finite() && e1.is_finite() && e0 >= 0.0 && e1 > e0) {
-            return Err(issue("control.projector", format!("{{ large = [e0, e1] }} needs 0 ≤ e0 < e1, got [{e0}, {e1}]")));
+            return Err(issue(
+                "control.projector",
+                format!("{{ large = [e0, e1] }} needs 0 ≤ e0 < e1, got [{e0}, {e1}]"),
+            ));
         }
         if s.secondary.is_empty() {
             return Err(issue("control.projector", "projects the [[secondary]] tasks, and the scenario has none"));
@@ -87,7 +90,9 @@ pub(super) fn check_estimation(s: &Scenario) -> Check {
             if bad {
                 return Err(issue(
                     key,
-                    format!("the large projector's law (Marey & Chaumette 2010) takes {what}: this setting would be ignored"),
+                    format!(
+                        "the large projector's law (Marey & Chaumette 2010) takes {what}: this setting would be ignored"
+                    ),
                 ));
             }
         }
@@ -140,7 +145,10 @@ pub(super) fn check_secondary(s: &Scenario) -> Check {
                             }
                         }
                         if lo.iter().zip(hi).all(|(a, b)| a.is_infinite() && b.is_infinite()) {
-                            return Err(issue(key("min"), "every coordinate is free: give at least one finite bound pair"));
+                            return Err(issue(
+                                key("min"),
+                                "every coordinate is free: give at least one finite bound pair",
+                            ));
                         }
                     }
                     (RobotSpec::FreeCamera { .. }, _, _) => {
@@ -244,7 +252,11 @@ mod tests {
         assert!(m.contains("\"learned\""), "{m}");
         let m = at(&with("learned", "\n[control.learning]\nsamples = 5\n"), "control.learning.samples", "samples");
         assert!(m.contains("rank 6"), "{m}");
-        at(&with("learned", "\n[control.learning]\ntranslation = 0.0\n"), "control.learning.translation", "translation");
+        at(
+            &with("learned", "\n[control.learning]\ntranslation = 0.0\n"),
+            "control.learning.translation",
+            "translation",
+        );
         let e = err(&with("learned", "\n[control.learning]\nat = \"midway\"\n"));
         assert!(e.message.contains("desired") && e.message.contains("start"), "{e}");
         // Learning needs 6-dof camera displacements.
@@ -313,7 +325,8 @@ mod tests {
         Scenario::from_toml(&head("kind = \"unicycle\""), "ok").expect("unicycle with pan");
         let m = at(&head("kind = \"unicycle\"\npan = false"), "secondary[0].kind", "joint-limits");
         assert!(m.contains("pan"), "{m}");
-        let m = at(&(head("kind = \"pan-tilt\"") + "min = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n"), "secondary[0].min", "min");
+        let m =
+            at(&(head("kind = \"pan-tilt\"") + "min = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n"), "secondary[0].min", "min");
         assert!(m.contains("free camera only"), "{m}");
         let free = head("kind = \"free-camera\"");
         let m = at(&free, "secondary[0].kind", "joint-limits");
@@ -321,9 +334,17 @@ mod tests {
         let bounds = |lo: &str, hi: &str| format!("{free}min = {lo}\nmax = {hi}\n");
         Scenario::from_toml(&bounds("[-0.1, -inf, -inf, -inf, -inf, -inf]", "[0.1, inf, inf, inf, inf, inf]"), "ok")
             .expect("valid");
-        let m = at(&bounds("[0.1, -inf, -inf, -inf, -inf, -inf]", "[0.2, inf, inf, inf, inf, inf]"), "secondary[0].min", "min");
+        let m = at(
+            &bounds("[0.1, -inf, -inf, -inf, -inf, -inf]", "[0.2, inf, inf, inf, inf, inf]"),
+            "secondary[0].min",
+            "min",
+        );
         assert!(m.contains("q = 0"), "{m}");
-        let m = at(&bounds("[-inf, -inf, -inf, -inf, -inf, -inf]", "[inf, inf, inf, inf, inf, inf]"), "secondary[0].min", "min");
+        let m = at(
+            &bounds("[-inf, -inf, -inf, -inf, -inf, -inf]", "[inf, inf, inf, inf, inf, inf]"),
+            "secondary[0].min",
+            "min",
+        );
         assert!(m.contains("finite"), "{m}");
     }
 }
