@@ -18,7 +18,7 @@
 //! 3. the control law computes the command (camera screw, or `q̇` through
 //!    the robot's camera Jacobian `c_J`), with the `[[secondary]]` tasks
 //!    projected onto the null space of the visual task
-//!    (`Servo::compute_with_secondary`);
+//!    (`Servo::compute_with_secondary`; the large projector: `law.rs`);
 //! 4. the row is recorded: the command's camera screw `v`, the pose
 //!    `c_m_o` *before* the motion, `s`, `e`;
 //! 5. the robot applies the command for `dt` (its limits scale the whole
