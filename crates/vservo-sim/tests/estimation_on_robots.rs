@@ -64,3 +64,25 @@ fn joint_motion_acts_in_the_null_space_on_the_arm() {
     assert_eq!(e0, rb.rows()[0].e_norm);
     assert!((e.0 - e.1).abs() < 1e-3 * (e0 - e.0), "{e:?} from {e0}");
 }
+
+/// The large projector on the arm (4 points, rank 6 with 6 joints): at the
+/// first iteration (σ = 1, ‖e₀‖ = 0.375) it lets 89% of a joint motion
+/// through (asserted > 50%), and the run converges (638 iterations).
+#[test]
+fn large_projector_on_the_arm() {
+    let text = arm().replace("gain = 0.5", "gain = 0.5\nprojector = { large = [0.02, 0.2] }")
+        + "\n[[secondary]]\nkind = \"motion\"\njoint_velocity = [5.0, 0.0, 0.0, 0.0, 0.0, 0.0]\n";
+    let s = Scenario::from_toml(&text, "t.toml").unwrap_or_else(|e| panic!("{e}"));
+    let mut first = s.clone();
+    first.max_iterations = 1;
+    let mut sim = Simulation::new(&first).expect("builds");
+    sim.run(RunOptions::default()).expect("runs");
+    let p = sim.last_projection().expect("large projector");
+    println!(
+        "arm, large projector: σ = {}, fraction {:.3}, ‖e₀‖ = {:.3}",
+        p.switch, p.secondary_fraction, p.error_norm
+    );
+    assert!(p.secondary_fraction > 0.5, "{p:?}");
+    let (r, _) = run(&text);
+    assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+}
