@@ -18,8 +18,9 @@
 //! 3. the control law computes the command (camera screw, or `q̇` through
 //!    the robot's camera Jacobian `c_J`), with the `[[secondary]]` tasks
 //!    projected onto the null space of the visual task
-//!    (`Servo::compute_with_secondary`); with features on several
-//!    `level`s, the strict-priority stack of `stack.rs`;
+//!    (`Servo::compute_with_secondary`; the large projector: `law.rs`);
+//!    with features on several `level`s, the strict-priority stack of
+//!    `stack.rs`;
 //! 4. the row is recorded: the command's camera screw `v`, the pose
 //!    `c_m_o` *before* the motion, `s`, `e`;
 //! 5. the robot applies the command for `dt` (its limits scale the whole
@@ -31,6 +32,9 @@
 mod builder;
 mod camera_loop;
 mod contour;
+mod estimation;
+mod joint_space;
+mod law;
 mod measure;
 mod measure_relations;
 mod outcome;
@@ -154,6 +158,8 @@ pub struct Simulation {
     /// The arm with the estimated hand-eye transform (`estimated_e_m_c`),
     /// whose `c_J` the law uses.
     controller_arm: Option<crate::SerialArm>,
+    estimation: Option<estimation::Estimation>,
+    large: Option<law::LargeProjection>,
 }
 
 impl Simulation {
@@ -440,8 +446,9 @@ impl Simulation {
             if known {
                 self.known_target_motion(t)?;
             }
+            self.supply_estimate()?;
             // 3. Control law.
-            let stack::LawStep { e_norm, v, local_minimum, condition, rank, secondary_cost } =
+            let law::LawOutput { e_norm, v, local_minimum, condition, rank, secondary_cost } =
                 self.control_law(recording.is_some())?;
             last_error = e_norm;
             let min_eig = if options.analysis { self.stability_margin() } else { None };
@@ -453,16 +460,19 @@ impl Simulation {
                 let command = if free {
                     Command::CameraScrew(v)
                 } else {
-                    Command::Joints(stack::law_command(&self.stack, &self.servo))
+                    Command::Joints(law::command(&self.stack, &self.large, &self.servo))
                 };
                 self.robot.step(&command, dt)?
             };
             if let Some(sec) = &mut self.secondary {
                 sec.advance(&report.applied_camera_screw, dt);
             }
+            if let Some(est) = &mut self.estimation {
+                est.applied(&report.applied_camera_screw);
+            }
             let mut q_dot = [0.0; crate::MAX_JOINTS];
             if !free {
-                for (a, c) in q_dot.iter_mut().zip(stack::law_command(&self.stack, &self.servo)) {
+                for (a, c) in q_dot.iter_mut().zip(law::command(&self.stack, &self.large, &self.servo)) {
                     *a = c * report.saturation;
                 }
                 self.set_measured_velocity(&q_dot[..inputs])?;

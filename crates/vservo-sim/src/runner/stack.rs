@@ -12,6 +12,7 @@
 //! scale the whole command, as for the servo.
 
 use super::Simulation;
+use super::law::LawOutput;
 use crate::robot::Robot;
 use crate::{
     SimError,
@@ -20,26 +21,9 @@ use crate::{
 use core::ops::Range;
 use nalgebra::Matrix6;
 use vservo_core::control::{
-    Gain, InteractionChoice, Level, PriorityStack, SecondaryTask, Servo, ServoConfig, StackConfig, TargetMotion, Task,
+    Gain, InteractionChoice, Level, PriorityStack, SecondaryTask, ServoConfig, StackConfig, TargetMotion, Task,
     stability,
 };
-
-/// What the loop reads of one iteration of the law.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct LawStep {
-    /// `‖e‖` of the whole task (every level).
-    pub e_norm: f64,
-    /// The camera screw of the command.
-    pub v: vservo_core::Screw,
-    /// A local minimum (for a stack: of level 0).
-    pub local_minimum: bool,
-    /// `κ(Ĵ)` when asked for (NaN otherwise, and for a stack).
-    pub condition: f64,
-    /// Rank of `Ĵ` (for a stack: the sum of the ranks the levels got).
-    pub rank: usize,
-    /// Cost of the secondary tasks.
-    pub secondary_cost: Option<f64>,
-}
 
 /// The settings of one level.
 #[derive(Debug, Clone, Copy)]
@@ -64,6 +48,11 @@ pub(super) struct StackLaw {
 }
 
 impl StackLaw {
+    /// The command (camera screw or `q̇`) of the last iteration.
+    pub(super) fn command(&self) -> &[f64] {
+        self.stack.output().command()
+    }
+
     /// The stack of `scenario`, `None` when all its features are on
     /// level 0. `config` is the servo's configuration (its inverse,
     /// continuity, period, mounting and defaults); `custom` the number of
@@ -164,7 +153,7 @@ impl StackLaw {
         task: &Task,
         de_dt: Option<&[f64]>,
         secondary: Option<&dyn SecondaryTask>,
-    ) -> Result<LawStep, SimError> {
+    ) -> Result<LawOutput, SimError> {
         self.split(task, de_dt)?;
         let mut levels = [Level::new(&self.tasks[0]); MAX_LEVELS];
         let count = self.tasks.len();
@@ -184,7 +173,7 @@ impl StackLaw {
         let defaults = ServoConfig::default();
         let local_minimum = out.error_norms()[0] > defaults.error_tolerance
             && out.range_fractions()[0] < defaults.local_minimum_tolerance;
-        Ok(LawStep {
+        Ok(LawOutput {
             e_norm: task.error_norm(),
             v: *out.velocity(),
             local_minimum,
@@ -195,19 +184,10 @@ impl StackLaw {
     }
 }
 
-/// The command of the last iteration (camera screw or `q̇`) of the stack,
-/// or else of the servo.
-pub(super) fn law_command<'a>(stack: &'a Option<StackLaw>, servo: &'a Servo) -> &'a [f64] {
-    match stack {
-        Some(s) => s.stack.output().command(),
-        None => servo.output().command(),
-    }
-}
-
 impl Simulation {
     /// Step 3 of the loop: the robot's camera Jacobian, then the servo or
     /// the stack.
-    pub(super) fn control_law(&mut self, recording: bool) -> Result<LawStep, SimError> {
+    pub(super) fn control_law(&mut self, recording: bool) -> Result<LawOutput, SimError> {
         let free = self.robot.mounting() == vservo_core::control::Mounting::FreeCamera;
         if !free {
             match &mut self.controller_arm {
@@ -230,19 +210,7 @@ impl Simulation {
             let known = self.scenario.control.feed_forward == FeedForwardSpec::Known;
             return stack.compute(&self.task, known.then_some(&self.de_dt[..]), secondary);
         }
-        let out = match secondary {
-            Some(sec) => self.servo.compute_with_secondary(&self.task, sec)?,
-            None => self.servo.compute(&self.task)?,
-        };
-        Ok(LawStep {
-            e_norm: out.error_norm(),
-            v: *out.velocity(),
-            local_minimum: out.local_minimum(),
-            // Only the recording reads it (on the fast path it costs an SVD).
-            condition: if recording { out.condition_number() } else { f64::NAN },
-            rank: out.rank(),
-            secondary_cost: out.secondary_cost(),
-        })
+        self.servo_law(recording)
     }
 
     /// The command executed during the last period, for the

@@ -85,3 +85,14 @@ fn control_levels_must_match_the_features() {
     let off = STACK.replace("# level 1\ngain = 0.5", "# level 1\ngain = 0.5\nintegral = 0.0");
     Scenario::from_toml(&off, "off.toml").expect("integral = 0 is accepted");
 }
+
+#[test]
+fn single_task_laws_are_refused_with_levels() {
+    let e = err(&STACK.replace("[control]\n", "[control]\ninteraction = \"broyden\"\n"));
+    assert_eq!(e.key.as_deref(), Some("control.interaction"), "{e}");
+    assert!(e.message.contains("Broyden"), "{e}");
+    let large = STACK.replace("[control]\n", "[control]\nprojector = { large = [0.01, 0.1] }\n")
+        + "\n[[secondary]]\nkind = \"motion\"\nvelocity = [0.0, 0.0, 0.01, 0.0, 0.0, 0.0]\n";
+    let e = err(&large);
+    assert!(e.key.as_deref().is_some_and(|k| k.starts_with("control")), "{e}");
+}

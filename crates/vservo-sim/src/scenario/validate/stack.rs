@@ -60,6 +60,20 @@ pub(super) fn check_levels(s: &Scenario) -> Check {
             ),
         ));
     }
+    if count > 1 {
+        if s.control.interaction.is_estimated() {
+            return Err(issue(
+                "control.interaction",
+                "a priority stack takes \"current\", \"desired\" or \"mean\" per level: the Broyden and learned estimates are of the single task's L",
+            ));
+        }
+        if !s.control.projector.is_classical() {
+            return Err(issue(
+                "control.projector",
+                "the large projector is a single-task law: with priority levels the [[secondary]] tasks go below the last level through the stack's projector",
+            ));
+        }
+    }
     for (i, l) in s.control.levels.iter().enumerate() {
         let key = |k: &str| format!("control.level[{i}].{k}");
         if let Some(g) = l.gain {
