@@ -56,6 +56,9 @@ pub enum SimError {
         /// What is wrong.
         reason: &'static str,
     },
+    /// A URDF arm cannot be built (`[robot] model = { urdf = ... }`).
+    #[error(transparent)]
+    Urdf(#[from] crate::robot::UrdfError),
     /// A joint position lies outside the joint's limits.
     #[error("joint {joint} position {value} outside its limits [{min}, {max}]")]
     OutsideJointLimits {

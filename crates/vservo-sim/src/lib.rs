@@ -47,7 +47,7 @@ pub mod target;
 
 pub use error::{Result, SimError};
 pub use robot::{
-    Command, CommandFrame, DhJoint, EyeToHand, FreeCamera, JointKind, JointLimit, JointSet, MAX_JOINTS, Mounting,
-    PanTilt, Robot, SerialArm, Singularity, StepReport, Unicycle,
+    ArmJoint, AxisJoint, Command, CommandFrame, DhJoint, EyeToHand, FreeCamera, JointKind, JointLimit, JointSet,
+    MAX_JOINTS, Mounting, PanTilt, Robot, SerialArm, Singularity, StepReport, Unicycle,
 };
 pub use target::{Motion, SinusoidKind, Target, VelocityFrame};

@@ -436,6 +436,24 @@ fn arms_eye_in_hand_and_eye_to_hand_converge() {
     }
 }
 
+/// The UR5e read from its URDF (`builtin:ur5e`, base_link → tool0) runs
+/// the arm-eye-in-hand servo: it converges, and its trajectory is that of
+/// the DH model to round-off.
+#[test]
+fn arm_from_urdf_converges_like_the_dh_arm() {
+    let (_, urdf, rec) = assert_converged_to_desired("arm-urdf");
+    let (dh, dh_rec) = run_scenario(&scenario("arm-eye-in-hand"));
+    assert_eq!(urdf.iterations, dh.iterations);
+    let worst = rec
+        .rows()
+        .iter()
+        .zip(dh_rec.rows())
+        .map(|(a, b)| (a.e_norm - b.e_norm).abs().max((a.c_m_o.translation - b.c_m_o.translation).amax()))
+        .fold(0.0, f64::max);
+    println!("arm-urdf vs arm-eye-in-hand: {} iterations, largest difference {worst:.1e}", urdf.iterations);
+    assert!(worst < 1e-9, "{worst:e}");
+}
+
 /// The unicycle with a pan camera: 3 inputs, the 3 planar dof of the camera
 /// (x, z, yaw) are reached.
 #[test]

@@ -1,7 +1,7 @@
 //! Issue 10, "Honest experiments": a setting either acts on every feature
 //! or is refused. Pixel noise and a coarse calibration reach lines and
-//! ellipses (sampled along the image primitive, perturbed, fitted back);
-//! for sphere and cylinder features they are refused.
+//! ellipses (sampled along the image primitive, perturbed, fitted back),
+//! and to sphere (outline ellipse) and cylinder (limb lines) features.
 
 use vservo_sim::{
     runner::{Outcome, RunOptions, RunResult, Simulation},
@@ -59,14 +59,124 @@ fn pixel_noise_reaches_ellipse_features() {
     assert_ne!(norms(&noisy), norms(&exact));
 }
 
+/// A free camera servoing on the limbs of a vertical cylinder (4 dof).
+const CYLINDER: &str = r#"
+name = "cylinder"
+dt = 0.04
+max_iterations = 1500
+stop_error = 1e-3
+
+[camera]
+model = "pinhole"
+px = 800.0
+py = 800.0
+u0 = 320.0
+v0 = 240.0
+width = 640
+height = 480
+
+[robot]
+kind = "free-camera"
+
+[initial]
+t = [0.08, 0.02, 1.0]
+tu_deg = [5.0, -5.0, 15.0]
+
+[desired]
+t = [0.0, 0.0, 0.6]
+tu_deg = [0.0, 0.0, 0.0]
+
+[[target]]
+kind = "cylinder"
+center = [0.0, 0.0, 0.0]
+direction = [0.0, 1.0, 0.0]
+radius = 0.05
+
+[[feature]]
+kind = "cylinder"
+
+[control]
+gain = 0.5
+"#;
+
+/// Distance (m) and angle (deg) between two poses.
+fn pose_gap(a: &vservo_core::Pose, b: &vservo_core::Pose) -> (f64, f64) {
+    let d = a.inverse() * *b;
+    (d.translation.norm(), d.rotation.angle().to_degrees())
+}
+
+const DESIRED_POSE: &str = "[desired]\nt = [0.0, 0.0, 0.6]\ntu_deg = [0.0, 0.0, 0.0]";
+
+/// The scenario with its desired features given as values (computed with
+/// the true camera at the desired pose) instead of the desired pose.
+fn with_values(base: &str, values: &[f64]) -> String {
+    assert!(base.contains(DESIRED_POSE));
+    base.replace(DESIRED_POSE, &format!("[desired]\nvalues = {values:?}"))
+}
+
+/// Issue 10: pixel noise and a coarse calibration reach the sphere and
+/// cylinder features (outline ellipse / limb lines sampled, perturbed and
+/// fitted back); they were refused before.
 #[test]
-fn settings_without_effect_are_refused() {
-    let base = text("sphere");
-    for noise in ["pixel_sigma = 0.5", "estimated_camera = { px = 880.0, py = 880.0, u0 = 320.0, v0 = 240.0 }"] {
-        let t = base.clone() + "\n[noise]\n" + noise + "\n";
-        let e = Scenario::from_toml(&t, "t").expect_err("refused");
-        assert!(e.key.as_deref().is_some_and(|k| k.starts_with("noise.")), "{e}");
-        assert!(e.message.contains("has no effect"), "{e}");
+fn pixel_noise_and_coarse_intrinsics_reach_sphere_and_cylinder_features() {
+    use nalgebra::{Point3, Vector3};
+    use vservo_core::{
+        Pose,
+        feature::{CylinderFeature, SphereFeature},
+        primitive::{Cylinder, Sphere},
+    };
+    let cd_m_o = Pose::from_translation(Vector3::new(0.0, 0.0, 0.6));
+    let ball =
+        SphereFeature::from_sphere(&cd_m_o, &Sphere::new(Point3::origin(), 0.05).expect("sphere")).expect("seen");
+    let cyl = Cylinder::new(Point3::origin(), Vector3::y(), 0.05).expect("cylinder");
+    let limbs = CylinderFeature::from_cylinder(&cd_m_o, &cyl).expect("seen");
+    let sphere = text("sphere");
+    let coarse_camera = "estimated_camera = { px = 880.0, py = 840.0, u0 = 330.0, v0 = 232.0 }";
+    for (name, base, values) in [
+        ("sphere", sphere.as_str(), vec![ball.xg, ball.yg, ball.a]),
+        ("cylinder", CYLINDER, vec![limbs.limb1.rho, limbs.limb1.theta, limbs.limb2.rho, limbs.limb2.theta]),
+    ] {
+        let exact = run(&with_noise(base, "pixel_sigma = 0.0"));
+        let noisy = run(&with_noise(base, "pixel_sigma = 1.0"));
+        let coarse = run(&with_noise(base, coarse_camera));
+        for r in [&exact, &noisy, &coarse] {
+            assert_eq!(r.outcome, Outcome::Converged, "{name}: {}", r.message);
+        }
+        let plain = run(&base.replace("stop_error = 1e-6", "stop_error = 1e-3"));
+        assert_eq!(norms(&exact), norms(&plain), "{name}: σ = 0 is the exact path");
+        assert_ne!(norms(&noisy), norms(&exact), "{name}");
+        assert_ne!(norms(&coarse), norms(&exact), "{name}");
+        let d0 = (norms(&noisy)[0] - norms(&exact)[0]).abs();
+        assert!(d0 > 1e-7 && d0 < 1e-2, "{name}: first ‖e‖ moved by {d0}");
+        assert_ne!(noisy.final_error, exact.final_error, "{name}");
+        // Desired features given as values (the true camera's, at the
+        // desired pose): the exact run reaches that pose, a coarse
+        // calibration converges elsewhere.
+        let by_values = run(&with_noise(&with_values(base, &values), "pixel_sigma = 0.0"));
+        let coarse_values = run(&with_noise(&with_values(base, &values), coarse_camera));
+        assert_eq!(by_values.outcome, Outcome::Converged, "{name}: {}", by_values.message);
+        assert_eq!(coarse_values.outcome, Outcome::Converged, "{name}: {}", coarse_values.message);
+        // What the feature controls: the sphere centre in the camera frame;
+        // the cylinder's axis point closest to the camera (motion along the
+        // axis is free).
+        let controlled = |p: &Pose| -> Vector3<f64> {
+            let t = p.translation;
+            if name == "sphere" {
+                return t;
+            }
+            let u = p.rotation * Vector3::y();
+            t - u * t.dot(&u)
+        };
+        let gap = |p: &Pose| (controlled(p) - controlled(&cd_m_o)).norm();
+        let (dt_e, dt_c) = (gap(&by_values.final_c_m_o), gap(&coarse_values.final_c_m_o));
+        let (dt_n, dr_n) = pose_gap(&noisy.final_c_m_o, &exact.final_c_m_o);
+        println!(
+            "{name}: final ‖e‖ exact {:.2e}, 1 px noise {:.2e}; noisy end {dt_n:.2e} m {dr_n:.2e}° from the exact one; \
+             desired values: exact {dt_e:.2e} m from the goal, coarse intrinsics {dt_c:.2e} m",
+            exact.final_error, noisy.final_error
+        );
+        assert!(dt_e < 2e-3, "{name}: {dt_e}");
+        assert!(dt_c > 0.02, "{name}: coarse intrinsics moved the converged pose by {dt_c} m only");
     }
 }
 

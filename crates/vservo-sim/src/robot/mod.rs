@@ -35,15 +35,19 @@
 mod common;
 mod eye_to_hand;
 mod free_camera;
+mod joint;
 mod pan_tilt;
 mod serial_arm;
 mod unicycle;
+mod urdf;
 
 pub use eye_to_hand::EyeToHand;
 pub use free_camera::FreeCamera;
+pub use joint::{ArmJoint, AxisJoint, DhJoint, JointKind};
 pub use pan_tilt::PanTilt;
-pub use serial_arm::{DhJoint, JointKind, SerialArm};
+pub use serial_arm::SerialArm;
 pub use unicycle::{BaseIntegration, Unicycle};
+pub use urdf::{UrdfError, arm_from_urdf};
 
 pub use crate::command::{Command, CommandFrame};
 use crate::error::{Result, SimError};

@@ -1,128 +1,18 @@
-//! Serial arms from standard Denavit-Hartenberg parameters, with a camera
-//! on the flange; built-in Puma 560 and UR5e models.
+//! Serial arms: a chain of joints (standard Denavit-Hartenberg rows or
+//! URDF-style origin-and-axis joints, [`super::joint`]), with a camera on
+//! the flange; built-in Puma 560 and UR5e models.
 
 use super::common::{
     JointVector, PaddedJacobian, check_joint_command, check_positions, check_screw, check_speed_limit,
     integrate_joints, joint_saturation, least_squares, manipulability, padded, rotation_twist, write_padded,
 };
+use super::joint::{ArmJoint, DhJoint, JointKind};
 use super::{Command, CommandFrame, JointLimit, MAX_JOINTS, Mounting, Robot, Singularity, StepReport};
 use crate::error::{Result, SimError, ensure_dt};
 use core::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-use nalgebra::{DMatrix, Matrix3, Matrix6, Rotation3, Vector3};
+use nalgebra::{DMatrix, Matrix6, Vector3};
 use vservo_core::Pose;
 use vservo_core::geometry::velocity_twist;
-
-/// Kind of a joint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum JointKind {
-    /// Rotation about `z_{i−1}` by `θ = q + theta` (rad).
-    Revolute,
-    /// Translation along `z_{i−1}` by `d = q + d` (m).
-    Prismatic,
-}
-
-/// One row of a standard (distal) Denavit-Hartenberg table, with the
-/// joint's position and velocity limits.
-///
-/// The transform from link frame `i−1` to link frame `i` is
-///
-/// ```text
-/// (i−1)_m_i = Rz(θ) · Tz(d) · Tx(a) · Rx(α)
-/// ```
-///
-/// (Denavit & Hartenberg 1955; the convention of Corke, *Robotics, Vision
-/// and Control*, §7.2). For a revolute joint `θ = q + theta` and `d` is
-/// constant; for a prismatic joint `d = q + d` and `θ = theta` is constant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DhJoint {
-    /// Revolute or prismatic.
-    pub kind: JointKind,
-    /// Link length `a` (m), along `x_i`.
-    pub a: f64,
-    /// Link twist `α` (rad), about `x_i`.
-    pub alpha: f64,
-    /// Link offset `d` (m) along `z_{i−1}`: constant for a revolute joint,
-    /// added to `q` for a prismatic one.
-    pub d: f64,
-    /// Joint angle `θ` (rad) about `z_{i−1}`: the offset added to `q` for a
-    /// revolute joint, constant for a prismatic one.
-    pub theta: f64,
-    /// Position limits of `q` (rad or m).
-    pub limit: JointLimit,
-    /// Bound on `|q̇|` (rad/s or m/s); `+∞` for none.
-    pub max_velocity: f64,
-}
-
-impl DhJoint {
-    /// A revolute joint `(a, α, d, θ offset)`, unlimited.
-    pub fn revolute(a: f64, alpha: f64, d: f64, theta_offset: f64) -> Self {
-        Self {
-            kind: JointKind::Revolute,
-            a,
-            alpha,
-            d,
-            theta: theta_offset,
-            limit: JointLimit::UNLIMITED,
-            max_velocity: f64::INFINITY,
-        }
-    }
-
-    /// A prismatic joint `(a, α, θ, d offset)`, unlimited.
-    pub fn prismatic(a: f64, alpha: f64, theta: f64, d_offset: f64) -> Self {
-        Self {
-            kind: JointKind::Prismatic,
-            a,
-            alpha,
-            d: d_offset,
-            theta,
-            limit: JointLimit::UNLIMITED,
-            max_velocity: f64::INFINITY,
-        }
-    }
-
-    /// The same joint with position limits.
-    pub fn with_limit(mut self, limit: JointLimit) -> Self {
-        self.limit = limit;
-        self
-    }
-
-    /// The same joint with a velocity bound (rad/s or m/s).
-    pub fn with_max_velocity(mut self, max_velocity: f64) -> Self {
-        self.max_velocity = max_velocity;
-        self
-    }
-
-    /// The link transform `(i−1)_m_i` at joint position `q`.
-    pub fn transform(&self, q: f64) -> Pose {
-        let (theta, d) = match self.kind {
-            JointKind::Revolute => (q + self.theta, self.d),
-            JointKind::Prismatic => (self.theta, q + self.d),
-        };
-        let (st, ct) = theta.sin_cos();
-        let (sa, ca) = self.alpha.sin_cos();
-        #[rustfmt::skip]
-        let r = Matrix3::new(
-            ct, -st * ca,  st * sa,
-            st,  ct * ca, -ct * sa,
-            0.0,      sa,       ca,
-        );
-        Pose::from_parts(Vector3::new(self.a * ct, self.a * st, d), Rotation3::from_matrix_unchecked(r))
-    }
-
-    fn validate(&self, i: usize) -> Result<()> {
-        let bad = |reason| Err(SimError::InvalidDh { joint: i, reason });
-        if ![self.a, self.alpha, self.d, self.theta].iter().all(|v| v.is_finite()) {
-            return bad("non-finite DH parameter");
-        }
-        if self.limit.min.is_nan() || self.limit.max.is_nan() || self.limit.min > self.limit.max {
-            return bad("joint limits must satisfy min <= max (no NaN)");
-        }
-        if self.max_velocity.is_nan() || self.max_velocity <= 0.0 {
-            return bad("max velocity must be > 0 (+inf for none)");
-        }
-        Ok(())
-    }
-}
 
 /// Where the camera is, for the shared stepping code.
 #[derive(Debug, Clone, Copy)]
@@ -186,7 +76,10 @@ impl CameraMount {
 pub struct SerialArm {
     name: String,
     n: usize,
-    joints: [DhJoint; MAX_JOINTS],
+    joints: [ArmJoint; MAX_JOINTS],
+    /// Fixed pose of the end-effector in the last link frame (URDF fixed
+    /// joints after the last moving one); `None` for the identity.
+    tip: Option<Pose>,
     limits: [JointLimit; MAX_JOINTS],
     max_velocity: [f64; MAX_JOINTS],
     q: [f64; MAX_JOINTS],
@@ -219,6 +112,16 @@ impl SerialArm {
     /// bounds that are NaN or `≤ 0`. The initial configuration is `q = 0`
     /// clamped into the limits. Base and camera are the identity.
     pub fn new(name: impl Into<String>, joints: &[DhJoint]) -> Result<Self> {
+        let chain: Vec<ArmJoint> = joints.iter().map(|j| ArmJoint::Dh(*j)).collect();
+        Self::from_joints(name, &chain, None)
+    }
+
+    /// An arm from any chain of joints (DH rows and origin-and-axis joints,
+    /// base first) and the fixed pose `tip` of the end-effector in the last
+    /// link frame (`None`: the last link frame is `e`). The rules of
+    /// [`SerialArm::new`] apply; an origin-and-axis joint also needs a
+    /// finite origin and a unit axis, and `tip` must be finite.
+    pub fn from_joints(name: impl Into<String>, joints: &[ArmJoint], tip: Option<Pose>) -> Result<Self> {
         if joints.is_empty() {
             return Err(SimError::InvalidDh { joint: 0, reason: "the table has no joint" });
         }
@@ -228,14 +131,31 @@ impl SerialArm {
         for (i, j) in joints.iter().enumerate() {
             j.validate(i)?;
         }
-        Ok(Self::from_valid(name.into(), joints))
+        if tip.is_some_and(|t| !t.is_finite()) {
+            return Err(SimError::NonFinite { what: "end-effector pose in the last link" });
+        }
+        let mut arm = Self::from_valid(name.into(), &[]);
+        arm.n = joints.len();
+        arm.tip = tip;
+        for (i, j) in joints.iter().enumerate() {
+            arm.set_joint(i, *j);
+        }
+        Ok(arm)
+    }
+
+    fn set_joint(&mut self, i: usize, j: ArmJoint) {
+        self.joints[i] = j;
+        self.limits[i] = j.limit();
+        self.max_velocity[i] = j.max_velocity();
+        self.q[i] = j.limit().clamp(0.0);
     }
 
     fn from_valid(name: String, joints: &[DhJoint]) -> Self {
         let mut arm = Self {
             name,
             n: joints.len(),
-            joints: [DhJoint::revolute(0.0, 0.0, 0.0, 0.0); MAX_JOINTS],
+            joints: [ArmJoint::Dh(DhJoint::revolute(0.0, 0.0, 0.0, 0.0)); MAX_JOINTS],
+            tip: None,
             limits: [JointLimit::UNLIMITED; MAX_JOINTS],
             max_velocity: [f64::INFINITY; MAX_JOINTS],
             q: [0.0; MAX_JOINTS],
@@ -244,10 +164,7 @@ impl SerialArm {
             singularity_threshold: DEFAULT_SINGULARITY_THRESHOLD,
         };
         for (i, j) in joints.iter().enumerate() {
-            arm.joints[i] = *j;
-            arm.limits[i] = j.limit;
-            arm.max_velocity[i] = j.max_velocity;
-            arm.q[i] = j.limit.clamp(0.0);
+            arm.set_joint(i, ArmJoint::Dh(*j));
         }
         arm
     }
@@ -343,8 +260,8 @@ impl SerialArm {
         self.n
     }
 
-    /// The DH table.
-    pub fn joints(&self) -> &[DhJoint] {
+    /// The joints, base first.
+    pub fn joints(&self) -> &[ArmJoint] {
         &self.joints[..self.n]
     }
 
@@ -363,7 +280,7 @@ impl SerialArm {
         }
         self.max_velocity[..self.n].copy_from_slice(max);
         for (j, v) in self.joints[..self.n].iter_mut().zip(max) {
-            j.max_velocity = *v;
+            j.set_max_velocity(*v);
         }
         Ok(())
     }
@@ -397,7 +314,17 @@ impl SerialArm {
     }
 
     fn fk_unchecked(&self, q: &[f64]) -> Pose {
-        self.joints[..self.n].iter().zip(q).fold(self.f_m_0, |t, (j, qi)| t * j.transform(*qi))
+        let t = self.joints[..self.n].iter().zip(q).fold(self.f_m_0, |t, (j, qi)| t * j.transform(*qi));
+        match &self.tip {
+            Some(tip) => t * *tip,
+            None => t,
+        }
+    }
+
+    /// The fixed pose of the end-effector in the last link frame
+    /// (identity unless the chain ends with fixed joints).
+    pub fn tip(&self) -> Pose {
+        self.tip.unwrap_or_default()
     }
 
     /// The current end-effector pose in the fixed frame, `f_m_e(q)`.
@@ -411,14 +338,15 @@ impl SerialArm {
         let mut p = [Vector3::zeros(); MAX_JOINTS];
         let mut t = self.f_m_0;
         for (i, (j, qi)) in self.joints[..self.n].iter().zip(q).enumerate() {
-            z[i] = t.rotation * Vector3::z();
-            p[i] = t.translation;
-            t = t * j.transform(*qi);
+            (z[i], p[i], t) = j.chain_step(&t, *qi);
+        }
+        if let Some(tip) = &self.tip {
+            t = t * *tip;
         }
         let pe = t.translation;
         let mut jac = PaddedJacobian::zeros();
         for i in 0..self.n {
-            match self.joints[i].kind {
+            match self.joints[i].kind() {
                 JointKind::Revolute => {
                     let lin = z[i].cross(&(pe - p[i]));
                     jac.fixed_view_mut::<3, 1>(0, i).copy_from(&lin);

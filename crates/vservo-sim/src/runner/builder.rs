@@ -77,7 +77,13 @@ impl<'a> SimulationBuilder<'a> {
         let scenario = self.scenario;
         let needs_features = self.features.is_empty();
         crate::scenario::validate_for_simulation(scenario, needs_features).map_err(Box::new)?;
-        let c_m_o = &self.initial.unwrap_or_else(|| world::scenario_pose(&scenario.initial));
+        if self.initial.is_some() && scenario.fixed_camera_start().is_some() {
+            return Err(SimError::InvalidParameter {
+                what: "initial pose",
+                reason: "the camera is placed by [robot] f_m_c: the start c_m_o follows from q0_deg and e_m_o",
+            });
+        }
+        let c_m_o = &self.initial.unwrap_or_else(|| scenario.initial_pose());
         if !c_m_o.is_finite() {
             return Err(SimError::NonFinite { what: "initial pose c_m_o" });
         }

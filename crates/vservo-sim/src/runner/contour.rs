@@ -3,7 +3,9 @@
 //! the exact image primitive, taken to true pixels (with the true
 //! distortion), perturbed by the pixel noise, converted to metres through
 //! the intrinsics the controller believes, and the primitive is fitted
-//! back — a total-least-squares line, an algebraic conic.
+//! back — a total-least-squares line, an algebraic conic. A sphere is
+//! measured from its outline ellipse ([`measure_sphere`]), a cylinder from
+//! its two limb lines ([`measure_cylinder`]).
 //!
 //! Without noise and with the true intrinsics the exact primitive is used
 //! unchanged (so every exact run stays bit-identical).
@@ -12,6 +14,7 @@ use super::world::Cameras;
 use nalgebra::{Matrix2, Matrix3, SMatrix, SymmetricEigen, Vector2};
 use vservo_core::{
     Error, Result,
+    feature::{CylinderFeature, SphereFeature},
     primitive::{ImageEllipse, ImageLine},
     testing::Lcg,
 };
@@ -137,6 +140,45 @@ pub fn measure_ellipse(
     ImageEllipse::from_conic_matrix(&(t.transpose() * q * t))
 }
 
+/// The sphere feature as a camera measures it: the outline of the sphere
+/// (its image, an ellipse — seed 000 "case of the sphere") is sampled and
+/// fitted back by [`measure_ellipse`], and the feature is computed from
+/// the fitted ellipse: `(xg, yg)` its centre (the centre of gravity of an
+/// ellipse is its centre) and `a = 4π √(n20 n02 − n11²)` its area
+/// ([`ImageEllipse::area`], `= π α β`), exactly the quantities
+/// [`SphereFeature`] defines. The 3D data of the interaction matrix stay
+/// the true sphere (as the true plane stays with a measured line).
+///
+/// Errors: those of [`measure_ellipse`].
+pub fn measure_sphere(
+    cams: &Cameras,
+    exact: &SphereFeature,
+    noise: &mut Option<(f64, &mut Lcg)>,
+) -> Result<SphereFeature> {
+    let m = measure_ellipse(cams, &exact.ellipse()?, noise)?;
+    let a = m.area();
+    if !(a > 0.0 && a.is_finite()) {
+        return Err(Error::Degenerate("the fitted outline of the sphere has no area".into()));
+    }
+    Ok(SphereFeature { xg: m.xg, yg: m.yg, a, sphere: exact.sphere })
+}
+
+/// The cylinder feature `(ρ1, θ1, ρ2, θ2)` as a camera measures it: each
+/// limb line is sampled over its visible part and fitted back by
+/// [`measure_line`] (orientation kept continuous with the exact limb);
+/// the limb surface of the interaction matrix stays the true one.
+///
+/// Errors: those of [`measure_line`] (a limb outside the image).
+pub fn measure_cylinder(
+    cams: &Cameras,
+    exact: &CylinderFeature,
+    noise: &mut Option<(f64, &mut Lcg)>,
+) -> Result<CylinderFeature> {
+    let l1 = measure_line(cams, exact.limb1, noise)?;
+    let l2 = measure_line(cams, exact.limb2, noise)?;
+    CylinderFeature::new(l1, l2, exact.limb_plane)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -185,5 +227,44 @@ mod tests {
         let mut rng = Lcg::new(4);
         let m = measure_ellipse(&c, &e, &mut Some((1.0, &mut rng))).expect("measured");
         assert!((m.xg - e.xg).abs() * 800.0 < 1.0 && (m.xg - e.xg).abs() > 0.0);
+    }
+
+    #[test]
+    fn sphere_and_cylinder_without_noise_are_the_exact_features() {
+        use nalgebra::{Point3, Vector3};
+        use vservo_core::{
+            Pose,
+            primitive::{Cylinder, Sphere},
+        };
+        let truth = PinholeCamera::new(800.0, 800.0, 320.0, 240.0).expect("valid");
+        let c = cams(truth);
+        let mut rng = Lcg::new(11);
+        let (mut worst_s, mut worst_c) = (0.0_f64, 0.0_f64);
+        for _ in 0..100 {
+            let t = Vector3::new(rng.range(-0.15, 0.15), rng.range(-0.1, 0.1), rng.range(0.5, 1.5));
+            let c_m_o = Pose::from_translation(t);
+            let ball = Sphere::new(Point3::origin(), rng.range(0.02, 0.08)).expect("sphere");
+            let exact = SphereFeature::from_sphere(&c_m_o, &ball).expect("visible");
+            let m = measure_sphere(&c, &exact, &mut None).expect("measured");
+            worst_s = worst_s.max((m.xg - exact.xg).abs()).max((m.yg - exact.yg).abs());
+            worst_s = worst_s.max((m.a - exact.a).abs() / exact.a);
+            let dir = Vector3::new(rng.range(-0.3, 0.3), 1.0, rng.range(-0.3, 0.3));
+            let cyl = Cylinder::new(Point3::origin(), dir, rng.range(0.02, 0.06)).expect("cylinder");
+            let exact = CylinderFeature::from_cylinder(&c_m_o, &cyl).expect("visible");
+            let m = measure_cylinder(&c, &exact, &mut None).expect("measured");
+            for (a, b) in [(m.limb1, exact.limb1), (m.limb2, exact.limb2)] {
+                worst_c = worst_c.max((a.rho - b.rho).abs()).max((a.theta - b.theta).abs());
+            }
+            assert_eq!(m.limb_plane, exact.limb_plane);
+        }
+        assert!(worst_s < 1e-9 && worst_c < 1e-9, "sphere {worst_s:e}, cylinder {worst_c:e}");
+        // noise of a pixel moves the measured sphere by a fraction of a pixel
+        let ball = Sphere::new(Point3::origin(), 0.05).expect("sphere");
+        let exact =
+            SphereFeature::from_sphere(&Pose::from_translation(Vector3::new(0.0, 0.0, 0.8)), &ball).expect("ok");
+        let mut rng = Lcg::new(5);
+        let m = measure_sphere(&c, &exact, &mut Some((1.0, &mut rng))).expect("measured");
+        let d = (m.xg - exact.xg).abs() * 800.0;
+        assert!(d > 1e-4 && d < 1.0, "{d} px");
     }
 }

@@ -8,9 +8,9 @@
 //! points (points, pixel points, polar points, log-depth, segments, moment
 //! features of polygons). Lines and ellipses are measured exactly from
 //! their 3D primitive, or, with noise or a coarse calibration, sampled
-//! along their image and fitted back (`contour`); sphere and cylinder
-//! features are exact (the scenario checks refuse noise and a coarse
-//! calibration with them). 3D features (translation, θu,
+//! along their image and fitted back (`contour`); so are the sphere
+//! feature (from its outline ellipse) and the cylinder feature (from its
+//! two limb lines). 3D features (translation, θu,
 //! 3D point, the depth of `log Z/Z*`) use [`View::pose`]: the true pose, or
 //! the pose estimated from the image points (`[pose]`, `pose_source`).
 //! Depths in `L` are chosen per feature (`depth = current | desired |
@@ -387,13 +387,25 @@ impl CompiledFeature {
                 task.push(&s, &sd, sel)?
             }
             (Geometry::Sphere(s), FeatureFamily::Sphere {}) => {
-                task.push(&SphereFeature::from_sphere(&c_m_o, s)?, &SphereFeature::from_sphere(&cd_m_oi, s)?, sel)?
+                let view = |pose: &Pose, noise: &mut Option<(f64, &mut Lcg)>| -> Result<SphereFeature> {
+                    let exact = SphereFeature::from_sphere(pose, s)?;
+                    if contour::applies(cams, noise) { contour::measure_sphere(cams, &exact, noise) } else { Ok(exact) }
+                };
+                let sf = view(&c_m_o, &mut current.noise)?;
+                task.push(&sf, &view(&cd_m_oi, &mut desired.noise)?, sel)?
             }
-            (Geometry::Cylinder(c), FeatureFamily::Cylinder {}) => task.push(
-                &CylinderFeature::from_cylinder(&c_m_o, c)?,
-                &CylinderFeature::from_cylinder(&cd_m_oi, c)?,
-                sel,
-            )?,
+            (Geometry::Cylinder(c), FeatureFamily::Cylinder {}) => {
+                let view = |pose: &Pose, noise: &mut Option<(f64, &mut Lcg)>| -> Result<CylinderFeature> {
+                    let exact = CylinderFeature::from_cylinder(pose, c)?;
+                    if contour::applies(cams, noise) {
+                        contour::measure_cylinder(cams, &exact, noise)
+                    } else {
+                        Ok(exact)
+                    }
+                };
+                let sf = view(&c_m_o, &mut current.noise)?;
+                task.push(&sf, &view(&cd_m_oi, &mut desired.noise)?, sel)?
+            }
             (Geometry::Polygon(_) | Geometry::Points(_), FeatureFamily::Moments { .. }) => {
                 let b = self.moments.as_deref_mut().ok_or_else(|| Error::InvalidParameter {
                     what: "moments feature",

@@ -146,9 +146,9 @@ pub struct Simulation {
     pose_source: Option<pose_source::PoseSource>,
     estimated_c_m_o: Vec<Pose>,
     camera: Option<CameraLoop>,
-    /// The arm with the estimated hand-eye transform (`estimated_e_m_c`),
-    /// whose `c_J` the law uses.
-    controller_arm: Option<crate::SerialArm>,
+    /// The arm with the estimated hand-eye transform (`estimated_e_m_c`)
+    /// or camera placement (`estimated_f_m_c`), whose `c_J` the law uses.
+    controller_arm: Option<Box<dyn Robot + Send>>,
 }
 
 impl Simulation {

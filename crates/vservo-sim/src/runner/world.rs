@@ -128,22 +128,7 @@ impl Cameras {
 /// placed instead).
 pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose), SimError> {
     let arm = |model: &ArmSpec, q0: &[f64], speeds: &Option<Vec<f64>>| -> Result<SerialArm, SimError> {
-        let mut arm = model.build()?;
-        // Revolute joints in degrees, prismatic ones in metres.
-        let si = |values: &[f64], arm: &SerialArm| -> Vec<f64> {
-            values
-                .iter()
-                .zip(arm.joints())
-                .map(|(v, j)| if j.kind == crate::robot::JointKind::Prismatic { *v } else { v * DEG })
-                .collect()
-        };
-        if let Some(v) = speeds {
-            let v = si(v, &arm);
-            arm.set_max_velocities(&v)?;
-        }
-        let q = si(q0, &arm);
-        arm.set_joint_positions(&q)?;
-        Ok(arm)
+        model.build_at(q0, speeds.as_deref())
     };
     Ok(match &s.robot {
         RobotSpec::FreeCamera { max_linear_speed, max_angular_speed_deg } => {
@@ -172,11 +157,16 @@ pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose)
             let f_m_o = a.f_m_c() * *c_m_o;
             (Box::new(a), f_m_o)
         }
-        RobotSpec::EyeToHand { model, q0_deg, e_m_o, max_joint_speed_deg } => {
+        RobotSpec::EyeToHand { model, q0_deg, e_m_o, max_joint_speed_deg, f_m_c, .. } => {
             let a = arm(model, q0_deg, max_joint_speed_deg)?;
             let e_m_o = e_m_o.as_ref().map(scenario_pose).unwrap_or_default();
             let f_m_o = a.f_m_e() * e_m_o;
-            let f_m_c = f_m_o * c_m_o.inverse();
+            // The camera where the key puts it, else where it sees target
+            // 0 at the initial pose.
+            let f_m_c = match f_m_c {
+                Some(p) => scenario_pose(p),
+                None => f_m_o * c_m_o.inverse(),
+            };
             (Box::new(EyeToHand::new(a, f_m_c, e_m_o)?), f_m_o)
         }
         RobotSpec::Unicycle { pan, pan0_deg, e_m_c, integration, max_speed } => {
@@ -205,9 +195,21 @@ pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose)
 /// The arm the controller believes when `[robot] estimated_e_m_c` differs
 /// from the true hand-eye transform: the same arm with the estimated
 /// camera, whose camera Jacobian the law uses (`None` otherwise).
-pub fn controller_arm(s: &Scenario) -> Result<Option<SerialArm>, SimError> {
-    let RobotSpec::Arm { model, estimated_e_m_c: Some(p), .. } = &s.robot else { return Ok(None) };
-    Ok(Some(model.build()?.with_camera(scenario_pose(p))?))
+///
+/// With `[robot] kind = "eye-to-hand"` and `estimated_f_m_c`, the same arm
+/// watched by a camera believed at `estimated_f_m_c` (the carried object's
+/// `e_m_o` does not enter `c_J`).
+pub fn controller_arm(s: &Scenario) -> Result<Option<Box<dyn Robot + Send>>, SimError> {
+    match &s.robot {
+        RobotSpec::Arm { model, estimated_e_m_c: Some(p), .. } => {
+            Ok(Some(Box::new(model.build()?.with_camera(scenario_pose(p))?)))
+        }
+        RobotSpec::EyeToHand { model, e_m_o, estimated_f_m_c: Some(p), .. } => {
+            let e_m_o = e_m_o.as_ref().map(scenario_pose).unwrap_or_default();
+            Ok(Some(Box::new(EyeToHand::new(model.build()?, scenario_pose(p), e_m_o)?)))
+        }
+        _ => Ok(None),
+    }
 }
 
 /// A pose from its scenario form.

@@ -82,6 +82,7 @@ pub const ALL: &[Builtin] = &[
     builtin!("coarse-calibration", "4-point IBVS with intrinsics 15% / 30 px wrong: still converges in the image"),
     builtin!("arm-eye-in-hand", "UR5e, camera on the flange: 4-point IBVS in joint velocities"),
     builtin!("arm-eye-to-hand", "Fixed camera, target carried by a Puma 560: 4-point IBVS in joint velocities"),
+    builtin!("arm-urdf", "UR5e from its URDF file (base_link → tool0): the arm-eye-in-hand run through the URDF chain"),
     builtin!("mobile-robot", "Unicycle with a pan camera: 4-point IBVS with (v, ω, pan rate)"),
     builtin!(
         "mobile-robot-no-pan",
@@ -97,4 +98,17 @@ pub fn get(name: &str) -> Option<&'static Builtin> {
 /// The names of all built-in scenarios.
 pub fn names() -> impl Iterator<Item = &'static str> {
     ALL.iter().map(|b| b.name)
+}
+
+/// URDF files shipped with vservo, named in scenario files as
+/// `model = { urdf = "builtin:NAME", ... }`: `(NAME, text)`.
+///
+/// * `ur5e`: the UR5e written from Universal Robots' published standard DH
+///   parameters (the link frames are the DH frames; base `base_link`, tip
+///   `tool0`), the same arm as `model = "ur5e"`.
+pub const URDFS: [(&str, &str); 1] = [("ur5e", include_str!("../../urdf/ur5e.urdf"))];
+
+/// The built-in URDF named `name`.
+pub fn urdf(name: &str) -> Option<&'static str> {
+    URDFS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
 }

@@ -31,10 +31,32 @@ pub const MAX_ITERATIONS: usize = 1_000_000;
 
 impl Scenario {
     /// Parses and validates a scenario. `origin` names the file in errors.
+    ///
+    /// Files the scenario names (a URDF arm, `[robot] model = { urdf }`) are
+    /// read relative to the folder of `origin` when `origin` is the path of
+    /// an existing file, else relative to the current folder.
     pub fn from_toml(text: &str, origin: &str) -> Result<Self, ScenarioError> {
-        let scenario: Scenario = toml::from_str(text).map_err(|e| locate::from_toml_error(&e, text, origin))?;
+        let mut scenario: Scenario = toml::from_str(text).map_err(|e| locate::from_toml_error(&e, text, origin))?;
+        let path = std::path::Path::new(origin);
+        let dir = if path.is_file() { path.parent() } else { None };
+        if let RobotSpec::Arm { model, .. } | RobotSpec::EyeToHand { model, .. } = &mut scenario.robot
+            && let Err(message) = model.load_files(dir)
+        {
+            let (line, column) = locate::key_position(text, "robot.model");
+            return Err(ScenarioError {
+                origin: origin.to_string(),
+                line,
+                column,
+                key: Some("robot.model.urdf".into()),
+                message,
+            });
+        }
         validate::validate(&scenario, true).map_err(|issue| {
-            let (line, column) = locate::key_position(text, &issue.key);
+            let (line, column) = match locate::key_position(text, &issue.key) {
+                // A missing top-level table belongs to the document: line 1.
+                (None, _) if issue.message.starts_with("missing field") => (Some(1), Some(1)),
+                at => at,
+            };
             ScenarioError { origin: origin.to_string(), line, column, key: Some(issue.key), message: issue.message }
         })?;
         Ok(scenario)
@@ -61,9 +83,24 @@ impl Scenario {
         Self::from_toml(&text, &origin)
     }
 
-    /// The initial object pose in the camera frame `c_m_o`.
+    /// The initial object pose in the camera frame `c_m_o`: `[initial]`,
+    /// or [`fixed_camera_start`](Self::fixed_camera_start) when the camera
+    /// is placed by `[robot] f_m_c`.
     pub fn initial_pose(&self) -> vservo_core::Pose {
-        validate::pose(&self.initial)
+        self.fixed_camera_start().unwrap_or_else(|| validate::pose(&self.initial))
+    }
+
+    /// With an eye-to-hand robot placed by `[robot] f_m_c`, the start
+    /// `c_m_o = f_m_c⁻¹ · f_m_e(q0) · e_m_o` (seed 000, "Eye-to-Hand
+    /// system"); `None` for every other robot, or when the arm cannot be
+    /// built (the checks report why).
+    pub fn fixed_camera_start(&self) -> Option<vservo_core::Pose> {
+        let RobotSpec::EyeToHand { model, q0_deg, e_m_o, f_m_c: Some(f_m_c), .. } = &self.robot else {
+            return None;
+        };
+        let arm = model.build_at(q0_deg, None).ok()?;
+        let e_m_o = e_m_o.as_ref().map(validate::pose).unwrap_or_default();
+        Some(validate::pose(f_m_c).inverse() * arm.f_m_e() * e_m_o)
     }
 
     /// The desired object pose `cd_m_o`, when the goal is given as a pose.

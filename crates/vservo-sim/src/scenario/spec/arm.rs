@@ -1,5 +1,5 @@
-//! `[robot] model`: a built-in arm by name, or any serial arm from its
-//! Denavit–Hartenberg table.
+//! `[robot] model`: a built-in arm by name, any serial arm from its
+//! Denavit–Hartenberg table, or the chain of a URDF file between two links.
 
 use serde::{Deserialize, Serialize};
 
@@ -26,13 +26,44 @@ pub enum ArmSpec {
         /// One row per joint (1 to 8).
         dh: Vec<DhRowSpec>,
     },
+    /// The joints of a URDF file on the path from link `base` to link
+    /// `tip` ([`crate::robot::arm_from_urdf`]).
+    Urdf {
+        /// The file: a path relative to the scenario file's folder (or to
+        /// the current folder for a scenario read from text), or
+        /// `builtin:NAME` for a URDF shipped with vservo
+        /// ([`super::super::builtin::urdf`]).
+        urdf: String,
+        /// The base link (the arm's fixed frame `f`).
+        base: String,
+        /// The tip link (the end-effector frame `e`).
+        tip: String,
+        /// The file's text, read when the scenario is loaded.
+        #[serde(skip)]
+        text: Option<UrdfText>,
+    },
 }
 
-/// `{ dh = [...] }` (the table form, read on its own for its errors).
+/// The text of a URDF file, shared by clones of a scenario (its `Debug`
+/// gives its size, not the whole XML).
+#[derive(Clone, PartialEq)]
+pub struct UrdfText(pub std::sync::Arc<str>);
+
+impl std::fmt::Debug for UrdfText {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "UrdfText({} bytes)", self.0.len())
+    }
+}
+
+/// `{ dh = [...] }` or `{ urdf, base, tip }` (the table forms, read on
+/// their own for their errors).
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
-struct DhTable {
-    dh: Vec<DhRowSpec>,
+struct ArmTable {
+    dh: Option<Vec<DhRowSpec>>,
+    urdf: Option<String>,
+    base: Option<String>,
+    tip: Option<String>,
 }
 
 impl<'de> Deserialize<'de> for ArmSpec {
@@ -41,7 +72,9 @@ impl<'de> Deserialize<'de> for ArmSpec {
         impl<'de> serde::de::Visitor<'de> for V {
             type Value = ArmSpec;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("an arm model `ur5e` or `puma560`, or a DH table `{ dh = [ { a, alpha_deg, d }, ... ] }`")
+                f.write_str(
+                    "an arm model `ur5e` or `puma560`, a DH table `{ dh = [ { a, alpha_deg, d }, ... ] }` or a URDF chain `{ urdf, base, tip }`",
+                )
             }
             fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<ArmSpec, E> {
                 match v {
@@ -51,8 +84,23 @@ impl<'de> Deserialize<'de> for ArmSpec {
                 }
             }
             fn visit_map<M: serde::de::MapAccess<'de>>(self, map: M) -> Result<ArmSpec, M::Error> {
-                let t = DhTable::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
-                Ok(ArmSpec::Dh { dh: t.dh })
+                use serde::de::Error;
+                let t = ArmTable::deserialize(serde::de::value::MapAccessDeserializer::new(map))?;
+                match t {
+                    ArmTable { dh: Some(dh), urdf: None, base: None, tip: None } => Ok(ArmSpec::Dh { dh }),
+                    ArmTable { dh: None, urdf: Some(urdf), base: Some(base), tip: Some(tip) } => {
+                        Ok(ArmSpec::Urdf { urdf, base, tip, text: None })
+                    }
+                    ArmTable { dh: Some(_), .. } => {
+                        Err(M::Error::custom("a DH table `{ dh = [...] }` takes no urdf, base or tip"))
+                    }
+                    ArmTable { urdf: Some(_), .. } => Err(M::Error::custom(
+                        "a URDF arm needs `{ urdf = \"file.urdf\", base = \"base_link\", tip = \"tool0\" }`",
+                    )),
+                    _ => Err(M::Error::custom(
+                        "an arm table is `{ dh = [...] }` or `{ urdf = \"file.urdf\", base = \"base_link\", tip = \"tool0\" }`",
+                    )),
+                }
             }
         }
         d.deserialize_any(V)
@@ -105,15 +153,45 @@ impl ArmSpec {
             ArmSpec::Named(ArmModel::Ur5e) => "ur5e".into(),
             ArmSpec::Named(ArmModel::Puma560) => "puma560".into(),
             ArmSpec::Dh { dh } => format!("DH table ({} joints)", dh.len()),
+            ArmSpec::Urdf { urdf, base, tip, .. } => format!("URDF {urdf} ({base} → {tip})"),
         }
+    }
+
+    /// Reads the URDF file of a `{ urdf = ... }` model into the spec:
+    /// `builtin:NAME` from the URDFs shipped with vservo, else the path
+    /// relative to `dir` (the scenario file's folder; the current folder
+    /// when `None`). Other models are left as they are.
+    ///
+    /// Errors: the reason, for the key `robot.model.urdf`.
+    pub fn load_files(&mut self, dir: Option<&std::path::Path>) -> Result<(), String> {
+        let ArmSpec::Urdf { urdf, text, .. } = self else { return Ok(()) };
+        if let Some(name) = urdf.strip_prefix("builtin:") {
+            let t = super::super::builtin::urdf(name).ok_or_else(|| {
+                format!(
+                    "no built-in URDF `{name}` (built in: {})",
+                    super::super::builtin::URDFS.map(|(n, _)| n).join(", ")
+                )
+            })?;
+            *text = Some(UrdfText(t.into()));
+            return Ok(());
+        }
+        let path = match dir {
+            Some(d) => d.join(&*urdf),
+            None => std::path::PathBuf::from(&*urdf),
+        };
+        let t = std::fs::read_to_string(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        *text = Some(UrdfText(t.into()));
+        Ok(())
     }
 
     /// The arm: a built-in model, or the table (degrees converted to
     /// radians), each joint with its limits.
     ///
     /// Errors: those of [`crate::SerialArm::new`] (no joint, more than 8,
-    /// non-finite values, limits with `min > max`).
+    /// non-finite values, limits with `min > max`) and of
+    /// [`crate::robot::arm_from_urdf`].
     pub fn build(&self) -> Result<crate::SerialArm, crate::SimError> {
+        use crate::SimError;
         use crate::robot::{DhJoint, JointLimit, SerialArm};
         let deg = std::f64::consts::PI / 180.0;
         match self {
@@ -139,6 +217,41 @@ impl ArmSpec {
                     .collect::<Result<Vec<_>, crate::SimError>>()?;
                 SerialArm::new("DH arm", &joints)
             }
+            ArmSpec::Urdf { base, tip, text: Some(text), .. } => crate::robot::arm_from_urdf(&text.0, base, tip),
+            ArmSpec::Urdf { .. } => {
+                // Built in code, never loaded: read it now (current folder).
+                let mut loaded = self.clone();
+                loaded.load_files(None).map_err(|_| SimError::InvalidParameter {
+                    what: "URDF arm",
+                    reason: "the URDF file cannot be read (paths are relative to the scenario file's folder)",
+                })?;
+                loaded.build()
+            }
         }
+    }
+
+    /// [`build`](Self::build), then the joints set to `q0` (° for revolute
+    /// joints, m for prismatic ones, the scenario's units) and, when
+    /// given, the speed limits (°/s or m/s).
+    ///
+    /// Errors: those of [`build`](Self::build), a wrong count or a value
+    /// outside the joint limits.
+    pub fn build_at(&self, q0: &[f64], speeds: Option<&[f64]>) -> Result<crate::SerialArm, crate::SimError> {
+        let mut arm = self.build()?;
+        let si = |values: &[f64], arm: &crate::SerialArm| -> Vec<f64> {
+            values
+                .iter()
+                .zip(arm.joints())
+                .map(|(v, j)| if j.kind() == crate::robot::JointKind::Prismatic { *v } else { v.to_radians() })
+                .collect()
+        };
+        if let Some(v) = speeds {
+            let v = si(v, &arm);
+            arm.set_max_velocities(&v)?;
+        }
+        let q = si(q0, &arm);
+        use crate::robot::Robot;
+        arm.set_joint_positions(&q)?;
+        Ok(arm)
     }
 }

@@ -48,7 +48,10 @@ pub struct Scenario {
     pub camera: CameraSpec,
     /// The robot carrying (or watching) the camera.
     pub robot: RobotSpec,
-    /// Initial object pose in the camera frame `c_m_o`.
+    /// Initial object pose in the camera frame `c_m_o` (required, except
+    /// for an eye-to-hand robot placed by `f_m_c`, where it follows from
+    /// the joints; an absent table is the empty pose).
+    #[serde(default)]
     pub initial: PoseSpec,
     /// Desired configuration: `cd_m_o`, or feature values.
     pub desired: DesiredSpec,
@@ -218,6 +221,17 @@ pub enum RobotSpec {
         /// Joint speed limits (°/s), one per joint (default: the model's).
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max_joint_speed_deg: Option<Vec<f64>>,
+        /// Pose of the fixed camera in the arm's base frame `f_m_c`; the
+        /// start `c_m_o = f_m_c⁻¹ f_m_e(q0) e_m_o` then follows and
+        /// `[initial]` is left out. Default: the camera placed where it
+        /// sees target 0 at `[initial]`, `f_m_c = f_m_e(q0) e_m_o c_m_o⁻¹`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        f_m_c: Option<Box<PoseSpec>>,
+        /// The camera placement the controller believes (an extrinsic
+        /// calibration error): its camera Jacobian `c_J = −c_V_f f_J_e`
+        /// uses it; default the true `f_m_c`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        estimated_f_m_c: Option<Box<PoseSpec>>,
     },
     /// A unicycle mobile base with a pan camera (3 inputs: forward speed,
     /// yaw rate, pan rate), or without the pan joint (2 inputs).

@@ -93,7 +93,24 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
         return Err(issue("camera.xi", "is only used with model = \"unified\""));
     }
     check_robot(&s.robot)?;
-    check_pose_spec("initial", &s.initial)?;
+    // An absent [initial] is the empty pose: required, except when the
+    // camera is placed by [robot] f_m_c (the start follows from q0).
+    let placed = matches!(s.robot, RobotSpec::EyeToHand { f_m_c: Some(_), .. });
+    match (s.initial == PoseSpec::default(), placed) {
+        (true, false) => {
+            return Err(issue(
+                "initial",
+                "missing field `initial`: add an [initial] table with the pose c_m_o: t = [x, y, z] (m) and tu_deg = [θux, θuy, θuz] (°)",
+            ));
+        }
+        (false, true) => {
+            return Err(issue(
+                "initial",
+                "the camera is placed by [robot] f_m_c: the start c_m_o follows from q0_deg, e_m_o and f_m_c, remove [initial]",
+            ));
+        }
+        _ => check_pose_spec("initial", &s.initial)?,
+    }
     if s.targets.is_empty() {
         return Err(issue("target", "the scenario needs at least one [[target]]"));
     }
@@ -182,22 +199,6 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
         positive("noise.estimated_camera.py", e.py)?;
         finite("noise.estimated_camera.u0", &[e.u0, e.v0])?;
     }
-    if n.pixel_sigma > 0.0 || n.estimated_camera.is_some() {
-        // Lines and ellipses are sampled, perturbed and fitted back; the
-        // sphere (xg, yg, a) and cylinder features are not measured from
-        // pixels, so the setting would be silently ignored.
-        if let Some(i) = s.features.iter().position(|f| matches!(f.kind(), FeatureKind::Sphere | FeatureKind::Cylinder))
-        {
-            let key = if n.pixel_sigma > 0.0 { "noise.pixel_sigma" } else { "noise.estimated_camera" };
-            return Err(issue(
-                key,
-                format!(
-                    "has no effect on feature[{i}] (`{}`), measured exactly from its 3D primitive: remove it, or use an ellipse feature of the sphere",
-                    kind_name(&s.features[i].kind())
-                ),
-            ));
-        }
-    }
     if s.control.saturation != SaturationSpec::default() && !matches!(s.robot, RobotSpec::FreeCamera { .. }) {
         return Err(issue(
             "control.saturation",
@@ -233,10 +234,16 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
     check_pose(s)?;
     check_image(s)?;
     if let Some(w) = &s.sweep {
+        if placed {
+            return Err(issue(
+                "sweep",
+                "a sweep varies the start c_m_o, which [robot] f_m_c fixes: remove f_m_c (the camera then follows [initial])",
+            ));
+        }
         non_negative("sweep.translation", w.translation)?;
         non_negative("sweep.rotation_deg", w.rotation_deg)?;
     }
-    check_in_front("initial", &pose(&s.initial), &s.targets)?;
+    check_in_front(if placed { "robot.f_m_c" } else { "initial" }, &s.initial_pose(), &s.targets)?;
     if let Some(cd) = cd_m_o {
         check_in_front("desired", &cd, &s.targets)?;
         for (i, f) in s.features.iter().enumerate() {

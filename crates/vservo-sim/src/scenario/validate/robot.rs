@@ -31,7 +31,7 @@ pub(super) fn check_robot(r: &RobotSpec) -> Check {
             }
         }
         RobotSpec::Arm { model, q0_deg, max_joint_speed_deg, e_m_c: extra, .. }
-        | RobotSpec::EyeToHand { model, q0_deg, max_joint_speed_deg, e_m_o: extra } => {
+        | RobotSpec::EyeToHand { model, q0_deg, max_joint_speed_deg, e_m_o: extra, .. } => {
             let arm = model.build().map_err(|e| issue("robot.model", e.to_string()))?;
             let n = arm.n_joints();
             if q0_deg.len() != n {
@@ -41,7 +41,7 @@ pub(super) fn check_robot(r: &RobotSpec) -> Check {
                 ));
             }
             finite("robot.q0_deg", q0_deg)?;
-            let prismatic = |j: usize| arm.joints()[j].kind == crate::robot::JointKind::Prismatic;
+            let prismatic = |j: usize| arm.joints()[j].kind() == crate::robot::JointKind::Prismatic;
             for (j, (q, l)) in q0_deg.iter().zip(arm.joint_limits()).enumerate() {
                 let (lo, hi) = if prismatic(j) { (l.min, l.max) } else { (l.min.to_degrees(), l.max.to_degrees()) };
                 if !(lo - 1e-9..=hi + 1e-9).contains(q) {
@@ -65,6 +65,14 @@ pub(super) fn check_robot(r: &RobotSpec) -> Check {
             }
             if let RobotSpec::Arm { estimated_e_m_c: Some(p), .. } = r {
                 super::check_pose_spec("robot.estimated_e_m_c", p)?;
+            }
+            if let RobotSpec::EyeToHand { f_m_c, estimated_f_m_c, .. } = r {
+                if let Some(p) = f_m_c {
+                    super::check_pose_spec("robot.f_m_c", p)?;
+                }
+                if let Some(p) = estimated_f_m_c {
+                    super::check_pose_spec("robot.estimated_f_m_c", p)?;
+                }
             }
         }
         RobotSpec::Unicycle { pan, pan0_deg, e_m_c, max_speed, .. } => {
