@@ -233,7 +233,7 @@ mod tests {
   <joint name="bracket" type="fixed"><parent link="l1"/><child link="l1b"/>
     <origin xyz="0.05 0 0.1" rpy="0.3 0 0"/></joint>
   <joint name="j2" type="revolute"><parent link="l1b"/><child link="l2"/>
-    <origin xyz="0 0.1 0.3" rpy="1.5707963 0 0"/><axis xyz="0.3 1 -0.2"/>
+    <origin xyz="0 0.1 0.3" rpy="1.4 0 0"/><axis xyz="0.3 1 -0.2"/>
     <limit lower="-2" upper="2" effort="1" velocity="1.5"/></joint>
   <joint name="slide" type="prismatic"><parent link="l2"/><child link="l3"/>
     <origin xyz="0.4 0 0" rpy="0 -0.4 0.2"/><axis xyz="1 0 0.5"/>
@@ -270,7 +270,7 @@ mod tests {
         let by_hand = p(0.1, -0.2, 0.3, 0.1, 0.2, -0.3)
             * p(0.0, 0.0, 0.2, 0.0, 0.0, 0.5)
             * p(0.05, 0.0, 0.1, 0.3, 0.0, 0.0)
-            * p(0.0, 0.1, 0.3, 1.5707963, 0.0, 0.0)
+            * p(0.0, 0.1, 0.3, 1.4, 0.0, 0.0)
             * p(0.4, 0.0, 0.0, 0.0, -0.4, 0.2)
             * p(0.0, 0.0, 0.1, 0.0, 0.0, 0.0)
             * p(0.1, 0.05, 0.0, -0.7, 0.1, 0.0)
