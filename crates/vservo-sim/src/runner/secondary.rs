@@ -138,7 +138,7 @@ pub(super) struct Secondaries {
 fn angular_inputs(spec: &RobotSpec, n: usize) -> Vec<bool> {
     match spec {
         RobotSpec::Arm { model, .. } | RobotSpec::EyeToHand { model, .. } => match model.build() {
-            Ok(arm) => arm.joints().iter().map(|j| j.kind == JointKind::Revolute).collect(),
+            Ok(arm) => arm.joints().iter().map(|j| j.kind() == JointKind::Revolute).collect(),
             Err(_) => vec![true; n],
         },
         RobotSpec::Unicycle { .. } => (0..n).map(|i| i > 0).collect(),

@@ -13,7 +13,6 @@
 
 use super::Simulation;
 use super::law::LawOutput;
-use crate::robot::Robot;
 use crate::{
     SimError,
     scenario::{FeedForwardSpec, MAX_LEVELS, Scenario},
