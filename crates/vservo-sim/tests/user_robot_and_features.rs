@@ -131,3 +131,14 @@ fn user_features_may_replace_the_scenario_features() {
     let r = sim.run(RunOptions::default()).expect("runs");
     assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
 }
+
+/// A user feature has no priority level: with a scenario whose features
+/// are on several levels the build is a typed error, not a guess.
+#[test]
+fn user_features_are_refused_with_a_priority_stack() {
+    let b = builtin::get("stack-tracking-kalman").expect("built in");
+    let s = Scenario::from_toml(b.text, b.name).expect("valid");
+    Simulation::new(&s).expect("the stack alone builds");
+    let r = Simulation::builder(&s).feature(Centre).build();
+    assert!(matches!(r, Err(SimError::InvalidParameter { what: "features", .. })), "{:?}", r.err());
+}
