@@ -58,6 +58,7 @@ mod selection;
 mod servo;
 mod servo_config;
 mod stack;
+mod stack_rate;
 mod svd;
 mod task;
 mod tracking;
