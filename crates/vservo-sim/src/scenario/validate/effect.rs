@@ -48,12 +48,26 @@ pub(super) fn check_effects(s: &Scenario) -> Check {
             "the rule scales the screw by the speed limits, and [robot] sets none (max_linear_speed, max_angular_speed_deg): it has no effect",
         ));
     }
+    // The depth of the model `L`: unused when `L̂` never reads the current
+    // model (`L*`, a learned `L̂`, Broyden started from `L*`).
+    let broyden_from_goal = s.control.interaction == InteractionSpec::Broyden
+        && s.control.broyden.unwrap_or_default().initial == BroydenInitial::Desired;
+    let model_unused = match s.control.interaction {
+        InteractionSpec::Desired => Some("interaction = \"desired\" uses only L* (computed at the desired depth)"),
+        InteractionSpec::Learned => {
+            Some("interaction = \"learned\" fits L̂ from measured motions, not from the model L")
+        }
+        _ if broyden_from_goal => {
+            Some("the Broyden estimate starts from L* (broyden.initial = \"desired\") and never reads L")
+        }
+        _ => None,
+    };
     if let Some(i) = s.features.iter().position(|f| f.family.depth() != DepthSpec::Current)
-        && s.control.interaction == InteractionChoice::Desired
+        && let Some(why) = model_unused
     {
         return Err(issue(
             format!("feature[{i}].depth"),
-            "the depth of the current L, but interaction = \"desired\" uses only L* (computed at the desired depth): it has no effect",
+            format!("the depth of the current L, but {why}: it has no effect"),
         ));
     }
     if let Some(img) = &s.image
@@ -124,6 +138,7 @@ mod tests {
             |t| t.replace("kind = \"point\"", "kind = \"point\"\ndepth = { constant = 0.5 }"),
             "depth",
         );
+        refused("ibvs-learned", |t| t.replace("kind = \"point\"", "kind = \"point\"\ndepth = \"desired\""), "depth");
         refused("pbvs-cdtc-tu", |t| format!("{t}\n[noise]\npixel_sigma = 0.5\n"), "noise.pixel_sigma");
         refused("stack-tracking-kalman", |t| t.replace("[control]\n", "[control]\ngain = 0.7\n"), "control.gain");
         refused("moments-images", |t| t.replace("[image]", "[image]\ndot_radius = 0.02"), "image.dot_radius");
