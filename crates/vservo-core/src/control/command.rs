@@ -9,7 +9,10 @@ use nalgebra::DMatrix;
 
 /// The common end of every control law: the continuity term, the map to the
 /// camera screw, the saturation (one factor for the whole command) and the
-/// guard that keeps NaN out of a command. Returns the camera screw, the
+/// guard that keeps NaN out of a command. `u` may hold extra control
+/// variables past the map's `n` (see [`Task::set_extra_columns`](super::Task::set_extra_columns)):
+/// the continuity term and the saturation factor act on all of `u`, the
+/// joint bound only on the first `n` entries. Returns the camera screw, the
 /// saturation factor and the continuity weight.
 pub(crate) fn finish_command(
     transition: &mut Transition,
@@ -21,7 +24,7 @@ pub(crate) fn finish_command(
     let mut velocity = map.screw(u);
     let mut scale = 1.0;
     if let Some(sat) = saturation {
-        let joints: &[f64] = if map.mounting == Mounting::FreeCamera { &[] } else { u };
+        let joints: &[f64] = if map.mounting == Mounting::FreeCamera { &[] } else { &u[..map.dim()?.min(u.len())] };
         scale = sat.scale(&velocity, joints);
         if scale < 1.0 {
             u.iter_mut().for_each(|x| *x *= scale);

@@ -47,6 +47,7 @@
 mod analysis;
 mod command;
 mod continuity;
+mod extra_columns;
 mod free_camera;
 mod gain;
 mod interaction;

@@ -104,13 +104,15 @@ impl ControlMap {
         }
     }
 
-    /// The camera screw `M u` of the control `u`.
+    /// The camera screw `M u[..n]` of the control `u` (entries past the
+    /// first `n`, the extra control columns of the task, do not move the
+    /// camera).
     pub(crate) fn screw(&self, u: &[f64]) -> Screw {
         match self.mounting {
             Mounting::FreeCamera => Screw::from_column_slice(&u[..6]),
             _ => {
                 let mut v = Screw::zeros();
-                for (c, uc) in u.iter().enumerate() {
+                for (c, uc) in u.iter().take(self.m.ncols()).enumerate() {
                     for r in 0..6 {
                         v[r] += self.m[(r, c)] * uc;
                     }

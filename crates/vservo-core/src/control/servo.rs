@@ -6,6 +6,7 @@ use super::{
     InteractionChoice, InverseMethod, JacobiSvd, Mounting, SecondaryTask, TargetMotion, TargetMotionFilter, Task,
     command::{apply_secondary, finish_command},
     continuity::Transition,
+    extra_columns::write_extra,
     interaction::{empty_task, ensure_capacity, write_l_hat},
     mounting::ControlMap,
     normal::{MAX_COLS, MAX_ROWS, NormalEquations},
@@ -105,7 +106,8 @@ impl Deferred {
 
 impl ServoOutput {
     /// The command `u`: the camera screw for a free camera, `q̇` for a
-    /// robot mounting.
+    /// robot mounting, followed by one entry per extra control column of
+    /// the task ([`Task::set_extra_columns`]; for a zoom, `ḟ`).
     pub fn command(&self) -> &[f64] {
         &self.command
     }
@@ -185,6 +187,9 @@ impl ServoOutput {
 /// ```text
 /// u = −λ Ĵ⁺ e − Ĵ⁺ ∂ê/∂t − (I − Ĵ⁺Ĵ)(λ g_s + ∂g_s/∂t),     Ĵ = L̂ M,
 /// ```
+///
+/// (`Ĵ = [L̂ M | E]` when the task has extra control columns `E`, see
+/// [`Task::set_extra_columns`]; the fast path is then not taken)
 ///
 /// with `∂ê/∂t` the sum of the known target motion, the integral term and
 /// the Kalman estimate (whichever are configured), `M` the mounting map,
@@ -299,7 +304,8 @@ impl Servo {
     }
 
     /// Sets the measured command `u` actually executed during the last
-    /// period (`n` values), for the target-motion estimate; without it the
+    /// period (`n` values, extra control variables included), for the
+    /// target-motion estimate; without it the
     /// last computed command is assumed to have been executed.
     pub fn set_measured_velocity(&mut self, u: &[f64]) -> Result<()> {
         crate::error::ensure_finite("measured velocity", u)?;
@@ -365,12 +371,15 @@ impl Servo {
         self.iterate(task, Some(secondary))
     }
 
-    /// Fills the dynamic `L̂` and `Ĵ = L̂ M` (`k x 6`, `k x n`).
+    /// Fills the dynamic `L̂` and `Ĵ = [L̂ M | E]` (`k x 6`, `k x (n + m)`,
+    /// `E` the task's `m` extra control columns).
     fn fill_dense(&mut self, task: &Task, k: usize, n: usize) -> Result<()> {
+        let m = task.extra_column_count();
         ensure_capacity(&mut self.l_hat, k, 6);
-        ensure_capacity(&mut self.j, k, n);
+        ensure_capacity(&mut self.j, k, n + m);
         write_l_hat(task, self.config.interaction, self.l_hat.view_mut((0, 0), (k, 6)))?;
         self.map.jacobian(self.l_hat.view((0, 0), (k, 6)), self.j.view_mut((0, 0), (k, n)));
+        write_extra(task, self.j.view_mut((0, 0), (k, n + m)), n);
         Ok(())
     }
 
@@ -379,7 +388,9 @@ impl Servo {
         if k == 0 {
             return Err(empty_task());
         }
-        let n = self.map.dim()?;
+        let n_map = self.map.dim()?;
+        // Control variables: the map's, then the task's extra columns.
+        let n = n_map + task.extra_column_count();
         let e = task.error();
         crate::error::ensure_finite("task error", e)?;
         let inverse = self.config.inverse;
@@ -389,6 +400,7 @@ impl Servo {
             && matches!(inverse, InverseMethod::PseudoInverse { .. })
             && secondary.is_none()
             && self.filter.is_none()
+            && n == n_map
             && NormalEquations::fits(k, n);
         // A free camera with L̂ from the task's own matrices: Ĵ = L̂ is read
         // straight from the task's columns into the fast path's buffer; the
@@ -400,7 +412,7 @@ impl Servo {
         if direct {
             load_direct(&mut self.normal, task, choice)?;
         } else {
-            self.fill_dense(task, k, n)?;
+            self.fill_dense(task, k, n_map)?;
             dense = true;
             if eligible {
                 let j = &self.j;
@@ -410,7 +422,7 @@ impl Servo {
         let fast = eligible && self.normal.factor(threshold);
         if !fast {
             if !dense {
-                self.fill_dense(task, k, n)?;
+                self.fill_dense(task, k, n_map)?;
             }
             self.svd.compute(&self.j.view((0, 0), (k, n)))?;
         }

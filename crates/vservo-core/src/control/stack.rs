@@ -382,6 +382,12 @@ impl PriorityStack {
     /// noises, and the period the estimate needs).
     fn check_level(&self, level: &Level<'_>) -> Result<()> {
         level.gain.validate()?;
+        if level.task.extra_column_count() > 0 {
+            return Err(Error::InvalidParameter {
+                what: "priority level",
+                reason: "extra control columns (Task::set_extra_columns) are supported by Servo only".into(),
+            });
+        }
         if let Some(mu) = level.integral
             && !(mu.is_finite() && mu > 0.0)
         {

@@ -69,6 +69,10 @@ pub struct Task {
     sc_error: Vec<f64>,
     sc_l: DMatrix<f64>,
     sc_l_star: DMatrix<f64>,
+    /// Extra control columns `E` (`k x m` in the top-left corner), see
+    /// [`set_extra_columns`](Self::set_extra_columns).
+    pub(super) extra: DMatrix<f64>,
+    pub(super) extra_cols: usize,
 }
 
 impl Default for Task {
@@ -111,6 +115,8 @@ impl Task {
             sc_error: Vec::new(),
             sc_l: DMatrix::zeros(0, 6),
             sc_l_star: DMatrix::zeros(0, 6),
+            extra: DMatrix::zeros(0, 0),
+            extra_cols: 0,
         };
         t.reserve(rows);
         t.reserve_scratch(rows.min(64));
@@ -149,10 +155,12 @@ impl Task {
     }
 
     /// Removes every feature (keeps the buffers), and forgets a supplied
-    /// interaction matrix. Call at the start of each iteration.
+    /// interaction matrix and the extra control columns. Call at the start
+    /// of each iteration.
     pub fn clear(&mut self) {
         self.rows = 0;
         self.supplied = false;
+        self.extra_cols = 0;
         self.entries.clear();
     }
 
@@ -258,6 +266,7 @@ impl Task {
         }
         self.rows = end;
         self.supplied = false;
+        self.extra_cols = 0;
         self.entries.push(TaskEntry { start, len: d, has_desired_interaction: with_l_star });
         Ok(())
     }
@@ -298,6 +307,7 @@ impl Task {
         }
         self.rows = r;
         self.supplied = false;
+        self.extra_cols = 0;
         self.entries.push(TaskEntry { start, len: count, has_desired_interaction: with_l_star });
         Ok(())
     }
@@ -464,6 +474,7 @@ impl Task {
         }
         self.rows = start + len;
         self.supplied = false;
+        self.extra_cols = 0;
         Ok(())
     }
 

@@ -125,11 +125,7 @@ mod tests {
             "depth",
         );
         refused("pbvs-cdtc-tu", |t| format!("{t}\n[noise]\npixel_sigma = 0.5\n"), "noise.pixel_sigma");
-        refused(
-            "stack-tracking-kalman",
-            |t| t.replace("[control]\n", "[control]\ngain = 0.7\n"),
-            "control.gain",
-        );
+        refused("stack-tracking-kalman", |t| t.replace("[control]\n", "[control]\ngain = 0.7\n"), "control.gain");
         refused("moments-images", |t| t.replace("[image]", "[image]\ndot_radius = 0.02"), "image.dot_radius");
     }
 
