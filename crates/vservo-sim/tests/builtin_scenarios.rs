@@ -616,3 +616,39 @@ fn point_line_distance_line_angle_and_stereo_points() {
         }
     }
 }
+
+/// Seed 000, "Image point expressed in pixels — when focal length is an
+/// available supplementary dof": with the zoom the error vanishes, the
+/// focal factor ρ (recorded as `q`) ends above 1 and the camera travels
+/// less along its optical axis than the same scenario without `zoom`
+/// (which must cover the whole 0.5 m); ρ̇ (recorded as `q̇`) respects
+/// `max_rate`.
+#[test]
+fn zoom_shares_the_approach_with_the_camera() {
+    let s = scenario("zoom-pixel-point");
+    let (r, rec) = run_scenario(&s);
+    assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+    assert!(r.final_error < s.stop_error);
+    assert_eq!((rec.joint_count(), rec.input_count()), (1, 1));
+    let rho = rec.last().expect("rows").q[0] + rec.last().expect("rows").q_dot[0] * s.dt;
+    assert!(rec.iter().all(|row| row.q_dot[0].abs() <= 1.0 + 1e-12), "max_rate = 1/s");
+    let z0 = c_m_o(&rec, 0).translation.z;
+    let zoom_travel = z0 - r.final_c_m_o.translation.z;
+    let mut fixed = s.clone();
+    if let vservo_sim::scenario::RobotSpec::FreeCamera { zoom, .. } = &mut fixed.robot {
+        *zoom = None;
+    }
+    let (rf, recf) = run_scenario(&fixed);
+    assert_eq!(rf.outcome, Outcome::Converged, "{}", rf.message);
+    assert_eq!(recf.joint_count(), 0);
+    let fixed_travel = z0 - rf.final_c_m_o.translation.z;
+    println!(
+        "zoom-pixel-point: ρ = {rho:.4}, axial travel {zoom_travel:.4} m with zoom, {fixed_travel:.4} m without, {} vs {} iterations",
+        r.iterations, rf.iterations
+    );
+    assert!(rho > 1.1, "ρ = {rho}");
+    assert!((fixed_travel - 0.5).abs() < 1e-4, "{fixed_travel}");
+    assert!(zoom_travel > 0.0 && zoom_travel < fixed_travel - 0.05, "{zoom_travel} vs {fixed_travel}");
+    // Same image: ρ / Z at the end equals 1 / Z* = 2.
+    assert!((rho / r.final_c_m_o.translation.z - 2.0).abs() < 1e-3, "{rho} {}", r.final_c_m_o.translation.z);
+}

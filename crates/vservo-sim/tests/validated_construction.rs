@@ -60,7 +60,7 @@ fn huge_time_steps_and_gains_end_the_run_at_once() {
         let mut s = example();
         s.dt = dt;
         s.control.gain = GainSpec::Constant(gain);
-        s.robot = RobotSpec::FreeCamera { max_linear_speed: None, max_angular_speed_deg: None };
+        s.robot = RobotSpec::FreeCamera { max_linear_speed: None, max_angular_speed_deg: None, zoom: None };
         let t0 = Instant::now();
         let result = Simulation::new(&s).and_then(|mut sim| sim.run(RunOptions::default()));
         assert!(t0.elapsed() < Duration::from_secs(5), "dt {dt}, gain {gain}: took {:?}", t0.elapsed());

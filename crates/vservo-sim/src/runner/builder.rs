@@ -130,6 +130,13 @@ impl<'a> SimulationBuilder<'a> {
         // Room for the scenario's rows and a generous share for the user's
         // features (a task grows when it must).
         let rows = 32 + 32 * self.features.len();
+        let zoom = super::zoom::Zoom::new(&scenario.robot, &cams);
+        if zoom.is_some() && (mounting != Mounting::FreeCamera || !self.features.is_empty()) {
+            return Err(SimError::InvalidParameter {
+                what: "robot.zoom",
+                reason: "the zoom needs the scenario's free camera and its pixel-point features only",
+            });
+        }
         Ok(Simulation {
             scenario: scenario.clone(),
             cams,
@@ -156,6 +163,7 @@ impl<'a> SimulationBuilder<'a> {
             estimated_c_m_o: vec![Pose::identity(); n_targets],
             camera,
             controller_arm: if self_robot_given { None } else { world::controller_arm(scenario)? },
+            zoom,
         })
     }
 }

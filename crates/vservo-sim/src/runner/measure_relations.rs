@@ -171,7 +171,7 @@ mod tests {
     /// An exact camera with a wide image, so sampled points stay inside.
     fn cams() -> Cameras {
         let c = PinholeCamera::new(800.0, 780.0, 2000.0, 2000.0).expect("valid");
-        Cameras { truth: c, estimated: c, xi: 0.0, image: ImageSize::new(4000, 4000) }
+        Cameras { truth: c, estimated: c, xi: 0.0, image: Some(ImageSize::new(4000, 4000)) }
     }
 
     /// What the runner pushes into the task at `c_m_o` (targets in the
@@ -278,7 +278,7 @@ mod tests {
 
     #[test]
     fn a_point_outside_a_rig_camera_is_a_typed_error() {
-        let cams = Cameras { image: ImageSize::new(640, 480), ..cams() };
+        let cams = Cameras { image: Some(ImageSize::new(640, 480)), ..cams() };
         let rig = Rig::new(&[PoseSpec { t: Some([-0.1, 0.0, 0.0]), ..PoseSpec::default() }], 1).expect("valid");
         let mut f = rig.current[0].clone();
         let id = [Pose::identity()];

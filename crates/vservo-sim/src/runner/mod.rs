@@ -40,6 +40,7 @@ mod secondary;
 mod stack;
 mod start;
 mod world;
+mod zoom;
 
 pub use builder::{FeatureSource, SimulationBuilder};
 pub use camera_loop::{CameraLoop, ImageMeasurements, Lost};
@@ -154,6 +155,8 @@ pub struct Simulation {
     /// The arm with the estimated hand-eye transform (`estimated_e_m_c`),
     /// whose `c_J` the law uses.
     controller_arm: Option<crate::SerialArm>,
+    /// The free camera's zoom (`[robot] zoom`).
+    zoom: Option<zoom::Zoom>,
 }
 
 impl Simulation {
@@ -255,7 +258,10 @@ impl Simulation {
         if let Some(values) = &self.scenario.desired.values {
             task.replace_desired_values(values)?;
         }
-        Ok(())
+        match &mut self.zoom {
+            Some(z) if which == MeasureInto::Task => z.finish_task(task, self.scenario.desired.values.is_none()),
+            _ => Ok(()),
+        }
     }
 
     /// The known target motion `∂e/∂t`: features re-measured with the
@@ -331,7 +337,9 @@ impl Simulation {
         let through = self.scenario.run_through_local_minimum;
         let dt = self.scenario.dt;
         let free = self.robot.mounting() == Mounting::FreeCamera;
-        let (joints, inputs) = if free { (0, 0) } else { (self.robot.joint_positions().len(), self.robot.dof()) };
+        let zoom = usize::from(self.zoom.is_some());
+        let (joints, inputs) = if free { (zoom, zoom) } else { (self.robot.joint_positions().len(), self.robot.dof()) };
+        self.teach_zoom()?;
         let mut recording =
             options.record.then(|| Recording::new(self.scenario.max_iterations, joints, inputs, self.tracked.len()));
         let mut q_before = [0.0; crate::MAX_JOINTS];
@@ -342,6 +350,10 @@ impl Simulation {
         let mut oscillation = OscillationDetector::new(64);
         for k in 0..self.scenario.max_iterations {
             let t = k as f64 * dt;
+            if let Some(z) = &self.zoom {
+                z.focus(&mut self.cams);
+                q_before[0] = z.rho();
+            }
             let mut poses = std::mem::take(&mut self.c_m_o);
             self.target_poses(t, &mut poses)?;
             self.c_m_o = poses;
@@ -461,13 +473,14 @@ impl Simulation {
                 sec.advance(&report.applied_camera_screw, dt);
             }
             let mut q_dot = [0.0; crate::MAX_JOINTS];
+            let mut zoom_bound = false;
             if !free {
                 for (a, c) in q_dot.iter_mut().zip(stack::law_command(&self.stack, &self.servo)) {
                     *a = c * report.saturation;
                 }
                 self.set_measured_velocity(&q_dot[..inputs])?;
             } else {
-                self.set_measured_velocity(report.applied_camera_screw.as_slice())?;
+                zoom_bound = self.free_camera_step(&report, &mut q_dot, dt)?;
             }
             // 4. Record.
             if let Some(r) = &mut recording {
@@ -521,9 +534,8 @@ impl Simulation {
                     ),
                 ))
             } else {
-                report
-                    .joint_limit_reached()
-                    .map(|j| (Outcome::JointLimit, format!("joint {j} reached its limit at iteration {k}")))
+                report.joint_limit_reached().map(|j| (Outcome::JointLimit, format!("joint {j} reached its limit at iteration {k}")))
+                    .or_else(|| zoom_bound.then(|| (Outcome::JointLimit, format!("the zoom reached its bound at iteration {k}"))))
             };
             if let Some((outcome, message)) = outcome {
                 let mut next = std::mem::take(&mut self.c_m_o);

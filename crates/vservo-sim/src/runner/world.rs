@@ -155,7 +155,7 @@ pub fn robot(s: &Scenario, c_m_o: &Pose) -> Result<(Box<dyn Robot + Send>, Pose)
         Ok(arm)
     };
     Ok(match &s.robot {
-        RobotSpec::FreeCamera { max_linear_speed, max_angular_speed_deg } => {
+        RobotSpec::FreeCamera { max_linear_speed, max_angular_speed_deg, .. } => {
             let cam = FreeCamera::new(Pose::identity())?
                 .with_velocity_limits(
                     max_linear_speed.unwrap_or(f64::INFINITY),

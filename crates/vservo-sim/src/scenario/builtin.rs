@@ -68,6 +68,10 @@ pub const ALL: &[Builtin] = &[
         "stereo-points",
         "IBVS with a stereo pair: 4 points seen by two cameras, L stacked in the reference camera"
     ),
+    builtin!(
+        "zoom-pixel-point",
+        "4 pixel points with the focal length as a 7th control variable: the zoom shares the approach with the camera"
+    ),
     builtin!("ellipse-circle", "IBVS with the ellipse moments of a circle (5 dof)"),
     builtin!("sphere", "IBVS with the sphere feature (xg, yg, a) (3 dof)"),
     builtin!("segments", "IBVS with the (xc, yc, l, α) of 4 segments"),

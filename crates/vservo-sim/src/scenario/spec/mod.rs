@@ -180,6 +180,31 @@ pub enum BaseIntegrationSpec {
     Euler,
 }
 
+/// `[robot] zoom = { min, max, max_rate, initial }` of a free camera: the
+/// focal factor `ρ = f/f0` (dimensionless; the intrinsics `px`, `py` are
+/// the `[camera]` ones times `ρ`, the principal point is unchanged) is a
+/// control variable, with the column `∂(u, v)/∂ρ = ((u − u0)/ρ, (v − v0)/ρ)`
+/// of seed 000 ("Image point expressed in pixels — when focal length is an
+/// available supplementary dof").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZoomSpec {
+    /// Smallest focal factor (`> 0`, `< initial`).
+    pub min: f64,
+    /// Largest focal factor (`> initial`).
+    pub max: f64,
+    /// Largest `|ρ̇|` (1/s, `> 0`); default no limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_rate: Option<f64>,
+    /// Focal factor at the start (default 1: the `[camera]` intrinsics).
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    pub initial: f64,
+}
+
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+
 /// `[robot]`: which robot and its limits.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
@@ -192,6 +217,10 @@ pub enum RobotSpec {
         /// Angular speed limit (°/s); the whole screw is scaled.
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max_angular_speed_deg: Option<f64>,
+        /// A zoom: the focal length as a seventh control variable (with
+        /// `pixel-point` features only).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        zoom: Option<ZoomSpec>,
     },
     /// A pan-tilt head with the camera at the centre of rotation
     /// (2 joints: pan about the camera's y axis, tilt about x).

@@ -41,7 +41,7 @@ pub(super) fn check_effects(s: &Scenario) -> Check {
     }
     // (Robots other than the free camera are refused by `validate`.)
     if s.control.saturation != SaturationSpec::default()
-        && matches!(s.robot, RobotSpec::FreeCamera { max_linear_speed: None, max_angular_speed_deg: None })
+        && matches!(s.robot, RobotSpec::FreeCamera { max_linear_speed: None, max_angular_speed_deg: None, .. })
     {
         return Err(issue(
             "control.saturation",

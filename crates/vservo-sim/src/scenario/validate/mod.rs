@@ -192,6 +192,7 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
         (Some(_), None) => {}
     }
     check_control(&s.control)?;
+    robot::check_zoom(s)?;
     stack::check_levels(s)?;
     let n = &s.noise;
     non_negative("noise.pixel_sigma", n.pixel_sigma)?;

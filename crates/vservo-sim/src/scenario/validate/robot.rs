@@ -6,7 +6,7 @@ use crate::scenario::spec::*;
 
 pub(super) fn check_robot(r: &RobotSpec) -> Check {
     match r {
-        RobotSpec::FreeCamera { max_linear_speed, max_angular_speed_deg } => {
+        RobotSpec::FreeCamera { max_linear_speed, max_angular_speed_deg, .. } => {
             if let Some(v) = max_linear_speed {
                 positive("robot.max_linear_speed", *v)?;
             }
@@ -147,6 +147,60 @@ pub(super) fn check_control(c: &ControlSpec) -> Check {
         if c.feed_forward != FeedForwardSpec::Kalman {
             return Err(issue("control.kalman", "is only used with feed_forward = \"kalman\""));
         }
+    }
+    Ok(())
+}
+
+/// Checks `[robot] zoom` (a free camera's focal factor) and what it may be
+/// combined with: `pixel-point` features only (the only ones whose
+/// `∂s/∂ρ` column the runner computes), on one priority level, without a
+/// rendered image, secondary tasks, a unified camera or an `L*`-based law.
+pub(super) fn check_zoom(s: &Scenario) -> Check {
+    let RobotSpec::FreeCamera { zoom: Some(z), .. } = &s.robot else { return Ok(()) };
+    positive("robot.zoom.min", z.min)?;
+    positive("robot.zoom.max", z.max)?;
+    positive("robot.zoom.initial", z.initial)?;
+    if let Some(r) = z.max_rate {
+        positive("robot.zoom.max_rate", r)?;
+    }
+    if !(z.min < z.initial && z.initial < z.max) {
+        return Err(issue(
+            "robot.zoom",
+            format!(
+                "needs min < initial < max (focal factors f/f0), got min = {}, initial = {}, max = {}",
+                z.min, z.initial, z.max
+            ),
+        ));
+    }
+    if let Some(i) = s.features.iter().position(|f| f.kind() != FeatureKind::PixelPoint) {
+        return Err(issue(
+            format!("feature[{i}].kind"),
+            format!(
+                "a `{}` feature has no focal-length column: with [robot] zoom every feature must be `pixel-point` (seed 000, \"when focal length is an available supplementary dof\")",
+                super::kind_name(&s.features[i].kind())
+            ),
+        ));
+    }
+    if let Some(i) = s.features.iter().position(|f| f.level != 0) {
+        return Err(issue(
+            format!("feature[{i}].level"),
+            "priority levels are not available with [robot] zoom (the stack has no extra control column)",
+        ));
+    }
+    if s.camera.model == CameraModelKind::Unified {
+        return Err(issue("camera.model", "the zoom scales the pinhole intrinsics: use model = \"pinhole\""));
+    }
+    if s.image.is_some() {
+        return Err(issue("image", "rendered frames are not available with [robot] zoom (the renderer has fixed intrinsics)"));
+    }
+    if !s.secondary.is_empty() {
+        return Err(issue("secondary", "secondary tasks are not available with [robot] zoom"));
+    }
+    if s.control.interaction != InteractionChoice::Current {
+        return Err(issue(
+            "control.interaction",
+            "with [robot] zoom the desired image is taught at the nominal focal length and L* is not kept: only \"current\" is accepted",
+        ));
     }
     Ok(())
 }
