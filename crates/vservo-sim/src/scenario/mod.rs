@@ -100,3 +100,5 @@ pub(crate) struct Issue {
 mod stack_tests;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod zoom_tests;
