@@ -534,8 +534,13 @@ impl Simulation {
                     ),
                 ))
             } else {
-                report.joint_limit_reached().map(|j| (Outcome::JointLimit, format!("joint {j} reached its limit at iteration {k}")))
-                    .or_else(|| zoom_bound.then(|| (Outcome::JointLimit, format!("the zoom reached its bound at iteration {k}"))))
+                report
+                    .joint_limit_reached()
+                    .map(|j| (Outcome::JointLimit, format!("joint {j} reached its limit at iteration {k}")))
+                    .or_else(|| {
+                        zoom_bound
+                            .then(|| (Outcome::JointLimit, format!("the zoom reached its bound at iteration {k}")))
+                    })
             };
             if let Some((outcome, message)) = outcome {
                 let mut next = std::mem::take(&mut self.c_m_o);

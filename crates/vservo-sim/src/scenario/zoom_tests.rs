@@ -48,10 +48,9 @@ fn bad_zoom_ranges_are_refused() {
 fn zoom_is_refused_where_the_runner_cannot_honour_it() {
     let e = err(&ZOOM.replace("interaction = \"current\"", "interaction = \"desired\""));
     assert_eq!(key(&e), "control.interaction", "{e}");
-    let e = err(&ZOOM.replace("target = 0\n", "target = 0\nlevel = 1\n").replace(
-        "[control]",
-        "[[feature]]\nkind = \"pixel-point\"\ntarget = 0\n\n[control]",
-    ));
+    let e = err(&ZOOM
+        .replace("target = 0\n", "target = 0\nlevel = 1\n")
+        .replace("[control]", "[[feature]]\nkind = \"pixel-point\"\ntarget = 0\n\n[control]"));
     assert_eq!(key(&e), "feature[0].level", "{e}");
     let e = err(&format!("{ZOOM}\n[image]\nrender = true\n"));
     assert_eq!(key(&e), "image", "{e}");

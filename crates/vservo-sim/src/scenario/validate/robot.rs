@@ -191,7 +191,10 @@ pub(super) fn check_zoom(s: &Scenario) -> Check {
         return Err(issue("camera.model", "the zoom scales the pinhole intrinsics: use model = \"pinhole\""));
     }
     if s.image.is_some() {
-        return Err(issue("image", "rendered frames are not available with [robot] zoom (the renderer has fixed intrinsics)"));
+        return Err(issue(
+            "image",
+            "rendered frames are not available with [robot] zoom (the renderer has fixed intrinsics)",
+        ));
     }
     if !s.secondary.is_empty() {
         return Err(issue("secondary", "secondary tasks are not available with [robot] zoom"));
