@@ -129,7 +129,7 @@ fn stepping_does_not_allocate() {
 
 /// A whole run allocates the same with 40 iterations as with 80: nothing
 /// per iteration, for the exact path and the camera in the loop (render,
-/// track, features, law, step), without recording.
+/// track, features, law, step), and with a zoom, without recording.
 #[test]
 fn runs_allocate_nothing_per_iteration() {
     use vservo_sim::runner::{RunOptions, Simulation};
@@ -141,6 +141,7 @@ fn runs_allocate_nothing_per_iteration() {
         "stereo-points",
         "point-line-distance",
         "line-angle",
+        "zoom-pixel-point",
     ] {
         let b = builtin::get(name).expect("built in");
         let mut s = Scenario::from_toml(b.text, b.name).expect("valid");
