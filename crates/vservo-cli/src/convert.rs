@@ -115,6 +115,8 @@ fn joint_names(r: &RobotSpec, nq: usize, nqd: usize) -> (Vec<String>, Vec<String
         }
         RobotSpec::Unicycle { .. } if (nq, nqd) == (3, 2) => own(&["x (m)", "y (m)", "θ"], &["v (m/s)", "ω"]),
         RobotSpec::PanTilt { .. } if (nq, nqd) == (2, 2) => own(&["pan", "tilt"], &["pan rate", "tilt rate"]),
+        // `[robot] zoom`: the focal factor ρ = f/f0 and its rate.
+        RobotSpec::FreeCamera { zoom: Some(_), .. } if (nq, nqd) == (1, 1) => own(&["ρ = f/f0"], &["ρ̇ (1/s)"]),
         _ => ((1..=nq).map(|i| format!("q{i}")).collect(), (1..=nqd).map(|i| format!("q̇{i}")).collect()),
     }
 }
@@ -229,5 +231,20 @@ mod tests {
     #[test]
     fn names_are_made_unique() {
         assert_eq!(unique_names(&["x", "y", "x", "y", "z"]), ["x1", "y1", "x2", "y2", "z"]);
+    }
+
+    /// The built-in `zoom-pixel-point` reports its focal factor under its
+    /// own name, in the joint columns of the report.
+    #[test]
+    fn the_zoom_is_reported_as_rho() {
+        let b = vservo::sim::scenario::builtin::get("zoom-pixel-point").expect("built in");
+        let s = Scenario::from_toml(b.text, b.name).expect("valid");
+        let mut sim = Simulation::new(&s).expect("builds");
+        let r = sim.run(vservo::sim::runner::RunOptions { record: true, ..Default::default() }).expect("runs");
+        let data = run_data(&sim, &s, b.text, &r);
+        let joints = data.joints.expect("ρ recorded");
+        assert_eq!((joints.q_names, joints.q_dot_names), (vec!["ρ = f/f0".to_string()], vec!["ρ̇ (1/s)".to_string()]));
+        assert_eq!(joints.q[0], [1.0]);
+        assert!(joints.q.last().expect("rows")[0] > 1.1);
     }
 }
