@@ -137,6 +137,14 @@ impl<'a> SimulationBuilder<'a> {
         // features (a task grows when it must).
         let rows = 32 + 32 * self.features.len();
         let large = super::law::LargeProjection::new(scenario, n_control)?;
+
+        let zoom = super::zoom::Zoom::new(&scenario.robot, &cams);
+        if zoom.is_some() && (mounting != Mounting::FreeCamera || !self.features.is_empty()) {
+            return Err(SimError::InvalidParameter {
+                what: "robot.zoom",
+                reason: "the zoom needs the scenario's free camera and its pixel-point features only",
+            });
+        }
         let mut sim = Simulation {
             scenario: scenario.clone(),
             cams,
@@ -165,6 +173,7 @@ impl<'a> SimulationBuilder<'a> {
             controller_arm: if self_robot_given { None } else { world::controller_arm(scenario)? },
             estimation: super::estimation::Estimation::new(scenario),
             large,
+            zoom,
         };
         sim.learn_interaction()?;
         Ok(sim)
