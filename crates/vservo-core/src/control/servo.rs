@@ -294,11 +294,7 @@ impl Servo {
     /// Sets the known target motion `∂ê/∂t` (`k` values, units of `e` per
     /// second) used with [`TargetMotion::Known`].
     pub fn set_target_motion(&mut self, de_dt: &[f64]) -> Result<()> {
-        crate::error::ensure_finite("target motion", de_dt)?;
-        if self.known.len() < de_dt.len() {
-            self.known.resize(de_dt.len(), 0.0);
-        }
-        self.known[..de_dt.len()].copy_from_slice(de_dt);
+        super::tracking::store_finite("target motion", de_dt, &mut self.known)?;
         self.known_dim = Some(de_dt.len());
         Ok(())
     }
@@ -308,11 +304,7 @@ impl Servo {
     /// target-motion estimate; without it the
     /// last computed command is assumed to have been executed.
     pub fn set_measured_velocity(&mut self, u: &[f64]) -> Result<()> {
-        crate::error::ensure_finite("measured velocity", u)?;
-        if self.measured.len() != u.len() {
-            self.measured.resize(u.len(), 0.0);
-        }
-        self.measured.copy_from_slice(u);
+        super::tracking::store_finite("measured velocity", u, &mut self.measured)?;
         self.measured_set = true;
         Ok(())
     }

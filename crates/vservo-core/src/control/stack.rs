@@ -293,12 +293,8 @@ impl PriorityStack {
     ///
     /// Errors: [`Error::NonFinite`].
     pub fn set_target_motion(&mut self, level: usize, de_dt: &[f64]) -> Result<()> {
-        crate::error::ensure_finite("target motion", de_dt)?;
         let state = self.level_state(level);
-        if state.known.len() < de_dt.len() {
-            state.known.resize(de_dt.len(), 0.0);
-        }
-        state.known[..de_dt.len()].copy_from_slice(de_dt);
+        super::tracking::store_finite("target motion", de_dt, &mut state.known)?;
         state.known_dim = Some(de_dt.len());
         Ok(())
     }
@@ -309,11 +305,7 @@ impl PriorityStack {
     ///
     /// Errors: [`Error::NonFinite`].
     pub fn set_measured_velocity(&mut self, u: &[f64]) -> Result<()> {
-        crate::error::ensure_finite("measured velocity", u)?;
-        if self.measured.len() != u.len() {
-            self.measured.resize(u.len(), 0.0);
-        }
-        self.measured.copy_from_slice(u);
+        super::tracking::store_finite("measured velocity", u, &mut self.measured)?;
         self.measured_set = true;
         Ok(())
     }

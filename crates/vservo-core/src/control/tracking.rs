@@ -133,6 +133,19 @@ impl TargetMotionFilter {
     }
 }
 
+/// Stores the finite values `src` in `dst` (exactly `src.len()` values; no
+/// allocation once `dst` has the capacity): the known-motion and
+/// measured-command setters of [`Servo`](super::Servo) and
+/// [`PriorityStack`](super::PriorityStack).
+///
+/// Errors: [`Error::NonFinite`](crate::Error::NonFinite), `dst` unchanged.
+pub(crate) fn store_finite(what: &'static str, src: &[f64], dst: &mut Vec<f64>) -> crate::Result<()> {
+    crate::error::ensure_finite(what, src)?;
+    dst.clear();
+    dst.extend_from_slice(src);
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
