@@ -161,3 +161,41 @@ fn the_documented_default_sweep() {
     assert_eq!(printed_rate(&r.stdout, "ibvs-4-points"), 100.0);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The built-in `arm-eye-to-hand` with its camera fixed by `[robot] f_m_c`
+/// where the built-in's `[initial]` puts it (the `[initial]` removed).
+fn eye_to_hand_with_fixed_camera() -> String {
+    use vservo::sim::scenario::{RobotSpec, Scenario, builtin};
+    let base = builtin::get("arm-eye-to-hand").unwrap().text;
+    let s = Scenario::from_toml(base, "arm-eye-to-hand").unwrap();
+    let RobotSpec::EyeToHand { model, q0_deg, e_m_o, .. } = &s.robot else { panic!("eye-to-hand") };
+    let e_m_o = e_m_o.as_ref().map(|p| p.to_pose().unwrap()).unwrap_or_default();
+    let m = (model.build_at(q0_deg, None).unwrap().f_m_e() * e_m_o * s.initial_pose().inverse()).to_homogeneous();
+    let rows: Vec<String> =
+        (0..4).map(|i| format!("[{:?}, {:?}, {:?}, {:?}]", m[(i, 0)], m[(i, 1)], m[(i, 2)], m[(i, 3)])).collect();
+    let (start, end) = (base.find("[initial]").unwrap(), base.find("[desired]").unwrap());
+    let text = format!("{}{}", &base[..start], &base[end..]);
+    text.replacen("[robot]\n", &format!("[robot]\nf_m_c = {{ matrix = [{}] }}\n", rows.join(", ")), 1)
+}
+
+#[test]
+fn an_eye_to_hand_sweep_with_a_fixed_camera_moves_the_arm() {
+    let dir = fresh_dir("sweep-fixed-camera");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("fixed.toml");
+    std::fs::write(&file, eye_to_hand_with_fixed_camera()).unwrap();
+    let args = ["sweep", file.to_str().unwrap(), "-n", "24", "--seed", "5", "--out", "e"];
+    let r = vservo(&dir, &args).ok();
+    let rows = rows(&dir.join("e/sweep.csv"));
+    // Every sample either runs (the arm's joints solved for the drawn
+    // start) or is an invalid start; none fails as an error any more.
+    assert!(rows.iter().all(|row| row[9] != "error"), "{}", r.stdout);
+    let (ok, invalid, n) = counts(&rows);
+    assert_eq!(n, 24);
+    assert!(ok > 0, "{}", r.stdout);
+    let rate = printed_rate(&r.stdout, "arm-eye-to-hand");
+    assert!((rate - 100.0 * ok as f64 / (n - invalid) as f64).abs() < 0.051, "{rate}");
+    // Measured (docs/cli.md): 22 of 22 valid starts converge, 2 invalid.
+    assert_eq!((ok, invalid), (22, 2), "{}", r.stdout);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -71,6 +71,17 @@ pub enum SimError {
         /// Upper limit.
         max: f64,
     },
+    /// No joint configuration within the limits puts the end-effector at
+    /// the requested pose ([`crate::SerialArm::inverse_kinematics`]).
+    #[error(
+        "no joint configuration within the limits reaches the pose (closest: {position:.3e} m, {angle_deg:.3e}° away)"
+    )]
+    Unreachable {
+        /// Remaining position error (m).
+        position: f64,
+        /// Remaining rotation error (°).
+        angle_deg: f64,
+    },
     /// A scalar or structural parameter is outside its valid domain.
     #[error("invalid {what}: {reason}")]
     InvalidParameter {

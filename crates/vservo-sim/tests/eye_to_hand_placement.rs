@@ -122,3 +122,29 @@ fn the_placement_keys_are_checked() {
     let e = Scenario::from_toml(&placed(&behind, None), "t").expect_err("refused");
     assert_eq!(e.key.as_deref(), Some("robot.f_m_c"), "{e}");
 }
+
+#[test]
+fn another_start_moves_the_arm_not_the_fixed_camera() {
+    let f_m_c = default_f_m_c();
+    let s = Scenario::from_toml(&placed(&f_m_c, None), "t").expect("valid");
+    // The object 3 cm to the side and 4° about the optical axis from the
+    // scenario's start, seen by the same fixed camera.
+    let nudge = Pose::new(nalgebra::Vector3::new(0.03, -0.01, 0.02), ThetaU::from_degrees(0.0, 0.0, 4.0));
+    let start = s.initial_pose() * nudge;
+    let moved = s.reaching(&start).expect("reachable").expect("placed by f_m_c");
+    let vservo_sim::scenario::RobotSpec::EyeToHand { q0_deg: q_moved, .. } = &moved.robot else { panic!() };
+    let vservo_sim::scenario::RobotSpec::EyeToHand { q0_deg: q_base, .. } = &s.robot else { panic!() };
+    assert!(q_moved.iter().zip(q_base).any(|(a, b)| (a - b).abs() > 0.5), "{q_moved:?} vs {q_base:?}");
+    // The simulation started there sees the object at `start`, through the
+    // camera that did not move, and converges.
+    let mut sim = Simulation::with_initial_pose(&s, &start).expect("reachable start");
+    let r = sim.run(RunOptions { record: true, analysis: false, frames_every: 0 }).expect("runs");
+    let first = rows(&r)[0].1;
+    let gap = start.inverse() * first;
+    assert!(gap.translation.norm() < 1e-9 && ThetaU::from_rotation(&gap.rotation).angle() < 1e-9, "{first} vs {start}");
+    assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+    // An object 10 m away is out of the arm's reach: a typed error.
+    let far = Pose::new(nalgebra::Vector3::new(0.0, 0.0, 10.0), ThetaU::from_degrees(0.0, 0.0, 0.0));
+    let e = Simulation::with_initial_pose(&s, &far).err().expect("unreachable");
+    assert!(matches!(e, vservo_sim::SimError::Unreachable { position, .. } if position > 8.0), "{e}");
+}

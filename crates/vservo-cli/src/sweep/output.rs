@@ -130,6 +130,6 @@ pub(super) fn table(data: &SweepData) -> String {
         }
         out.push('\n');
     }
-    out.push_str("(success: share of the valid starts that converged; invalid-start: a point outside the image or behind the camera at the start)\n");
+    out.push_str("(success: share of the valid starts that converged; invalid-start: a point outside the image or behind the camera at the start, or a start the robot cannot reach)\n");
     out
 }

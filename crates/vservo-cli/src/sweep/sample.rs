@@ -10,7 +10,10 @@
 //!   D`, the object frame moved by a translation uniform in `±translation`
 //!   per axis (object axes) and rotated about its origin by an angle
 //!   uniform in `[0, rotation_deg]` about a uniformly random axis: the
-//!   camera is displaced *around the target*;
+//!   camera is displaced *around the target* (an eye-to-hand arm whose
+//!   camera is fixed by `f_m_c` moves the object instead: its joints are
+//!   solved by inverse kinematics from `q0_deg`, and a pose it cannot reach
+//!   is an invalid start);
 //! * pan-tilt ([`Motion::PanTilt`]): the head cannot translate; the desired
 //!   configuration is `q0 + δq`, `δq = a (cos φ, sin φ)` with `a` uniform in
 //!   `[0, rotation_deg]` and `φ` uniform, and `c_m_o = c(q0)_m_c(q0 + δq) ·
@@ -24,6 +27,7 @@
 
 use vservo::core::testing::Lcg;
 use vservo::sim::Robot as _;
+use vservo::sim::SimError;
 use vservo::sim::robot::PanTilt;
 use vservo::sim::runner::{Outcome, RunOptions, Simulation};
 use vservo::sim::scenario::{RobotSpec, Scenario};
@@ -165,11 +169,20 @@ impl SampleRun {
 }
 
 /// Runs `s` from `c_m_o`. A start with a tracked point outside the image
-/// or behind the camera, or a run stopped at iteration 0 by
-/// `feature-left-image`, is [`SampleOutcome::InvalidStart`].
+/// or behind the camera, a run stopped at iteration 0 by
+/// `feature-left-image`, or a start an eye-to-hand arm with a fixed camera
+/// (`[robot] f_m_c`) cannot reach within its joint limits, is
+/// [`SampleOutcome::InvalidStart`].
 pub fn run_sample(s: &Scenario, c_m_o: &Pose) -> SampleRun {
     let mut sim = match Simulation::with_initial_pose(s, c_m_o) {
         Ok(sim) => sim,
+        // An arm holding the object for a fixed camera cannot get there.
+        Err(e @ SimError::Unreachable { .. }) => {
+            return SampleRun::not_run(
+                SampleOutcome::InvalidStart,
+                format!("the arm cannot hold the object there: {e}"),
+            );
+        }
         Err(e) => return SampleRun::not_run(SampleOutcome::Error, e.to_string()),
     };
     match sim.initial_view_problem() {

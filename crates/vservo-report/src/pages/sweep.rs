@@ -60,7 +60,7 @@ pub fn render_sweep_html(data: &SweepData, figures: &[(SweepPlot, Vec<u8>, (u32,
     for (k, v) in &data.settings {
         let _ = writeln!(html, "<tr><th>{}</th><td>{}</td></tr>", escape_html(k), escape_html(v));
     }
-    html.push_str("</table>\n<h3>Outcomes per scheme</h3>\n<p>Valid starts: samples whose tracked points were all in front of the camera and inside the image at the initial pose. Success: share of the valid starts that converged (coloured from red, 0 %, through amber, 50 %, to green, 100 %); median iterations of the converged runs; then the number of samples per outcome (hover for the share), and the invalid starts (a point outside the image or behind the camera at the start: no run, not in the success rate).</p>\n");
+    html.push_str("</table>\n<h3>Outcomes per scheme</h3>\n<p>Valid starts: samples whose tracked points were all in front of the camera and inside the image at the initial pose, from a start the robot can reach. Success: share of the valid starts that converged (coloured from red, 0 %, through amber, 50 %, to green, 100 %); median iterations of the converged runs; then the number of samples per outcome (hover for the share), and the invalid starts (a point outside the image or behind the camera at the start, or a start the robot cannot reach: no run, not in the success rate).</p>\n");
     html.push_str(&table(data));
     html.push_str("</section>\n<section id=\"plots\">\n<h2>Plots</h2>\n");
     for (plot, png, (w, h)) in figures {

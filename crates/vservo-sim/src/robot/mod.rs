@@ -35,6 +35,7 @@
 mod common;
 mod eye_to_hand;
 mod free_camera;
+mod inverse_kinematics;
 mod joint;
 mod pan_tilt;
 mod serial_arm;

@@ -45,7 +45,10 @@ impl<'a> SimulationBuilder<'a> {
     }
 
     /// Starts from `c_m_o` (target 0 in the camera frame) instead of the
-    /// scenario's `[initial]`.
+    /// scenario's `[initial]`. An eye-to-hand arm whose camera is fixed by
+    /// `[robot] f_m_c` then starts at the joint configuration that holds
+    /// the object there ([`Scenario::reaching`]); [`SimError::Unreachable`]
+    /// when there is none within its limits.
     pub fn initial_pose(mut self, c_m_o: Pose) -> Self {
         self.initial = Some(c_m_o);
         self
@@ -74,19 +77,19 @@ impl<'a> SimulationBuilder<'a> {
     /// the schema, [`SimError::NonFinite`] for a non-finite initial pose,
     /// and the errors of the robot, the targets and the control law.
     pub fn build(self) -> Result<Simulation, SimError> {
-        let scenario = self.scenario;
         let needs_features = self.features.is_empty();
-        crate::scenario::validate_for_simulation(scenario, needs_features).map_err(Box::new)?;
-        if self.initial.is_some() && scenario.fixed_camera_start().is_some() {
-            return Err(SimError::InvalidParameter {
-                what: "initial pose",
-                reason: "the camera is placed by [robot] f_m_c: the start c_m_o follows from q0_deg and e_m_o",
-            });
-        }
-        let c_m_o = &self.initial.unwrap_or_else(|| scenario.initial_pose());
+        crate::scenario::validate_for_simulation(self.scenario, needs_features).map_err(Box::new)?;
+        let c_m_o = &self.initial.unwrap_or_else(|| self.scenario.initial_pose());
         if !c_m_o.is_finite() {
             return Err(SimError::NonFinite { what: "initial pose c_m_o" });
         }
+        // A camera fixed by `f_m_c` sees the object where the arm holds it:
+        // another start is another arm configuration.
+        let reached = match self.initial {
+            Some(c_m_o) if self.robot.is_none() => self.scenario.reaching(&c_m_o)?,
+            _ => None,
+        };
+        let scenario = reached.as_ref().unwrap_or(self.scenario);
         let cams = Cameras::new(scenario)?;
         let geometry = scenario.targets.iter().map(world::geometry).collect::<Result<Vec<_>, _>>()?;
         let o0_m_oi: Vec<Pose> =

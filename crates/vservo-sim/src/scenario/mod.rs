@@ -103,6 +103,33 @@ impl Scenario {
         Some(validate::pose(f_m_c).inverse() * arm.f_m_e() * e_m_o)
     }
 
+    /// For an eye-to-hand arm placed by `[robot] f_m_c`, the same scenario
+    /// started at `c_m_o` instead: `q0_deg` becomes the joint configuration
+    /// that holds the object there, `f_m_e(q) = f_m_c · c_m_o · e_m_o⁻¹`,
+    /// solved by [`crate::SerialArm::inverse_kinematics`] from the
+    /// scenario's own `q0_deg`. `Ok(None)` for every other robot (their
+    /// start is a pose already).
+    ///
+    /// Errors: the arm cannot be built, or [`SimError::Unreachable`].
+    pub fn reaching(&self, c_m_o: &vservo_core::Pose) -> Result<Option<Scenario>, crate::SimError> {
+        let RobotSpec::EyeToHand { model, q0_deg, e_m_o, f_m_c: Some(f_m_c), .. } = &self.robot else {
+            return Ok(None);
+        };
+        let arm = model.build_at(q0_deg, None)?;
+        let e_m_o = e_m_o.as_ref().map(validate::pose).unwrap_or_default();
+        let goal = validate::pose(f_m_c) * *c_m_o * e_m_o.inverse();
+        let q = arm.inverse_kinematics(&goal, crate::Robot::joint_positions(&arm))?;
+        let mut moved = self.clone();
+        if let RobotSpec::EyeToHand { q0_deg, .. } = &mut moved.robot {
+            *q0_deg = q
+                .iter()
+                .zip(arm.joints())
+                .map(|(q, j)| if j.kind() == crate::robot::JointKind::Prismatic { *q } else { q.to_degrees() })
+                .collect();
+        }
+        Ok(Some(moved))
+    }
+
     /// The desired object pose `cd_m_o`, when the goal is given as a pose.
     pub fn desired_pose(&self) -> Option<vservo_core::Pose> {
         validate::desired_pose(&self.desired)
