@@ -12,6 +12,12 @@ use crate::{
 };
 use nalgebra::{DMatrix, Point2, SMatrix};
 
+/// Component names of the first eight harmonics, `a0, a1, b1, …, a8, b8`
+/// (a signature with more harmonics names the rest through
+/// [`VisualFeature::component_name`]).
+pub const SIGNATURE_COMPONENT_NAMES: [&str; 17] =
+    ["a0", "a1", "b1", "a2", "b2", "a3", "b3", "a4", "b4", "a5", "b5", "a6", "b6", "a7", "b7", "a8", "b8"];
+
 /// `s = (a_0, a_1, b_1, …, a_K, b_K)`: the first `K` Fourier coefficients
 /// of the polar signature `ρ(θ)` of an image polygon (normalised
 /// coordinates) about the centre of gravity `g = (x_g, y_g)` of its region,
@@ -199,7 +205,7 @@ impl VisualFeature for PolarSignatureFeature {
         out.copy_from(&self.interaction);
     }
     fn component_names(&self) -> &'static [&'static str] {
-        &["a0"]
+        &SIGNATURE_COMPONENT_NAMES[..self.dim().min(SIGNATURE_COMPONENT_NAMES.len())]
     }
     fn component_name(&self, i: usize) -> ComponentName {
         match i {
@@ -281,6 +287,31 @@ mod tests {
         assert!((l[(0, 2)] - s[0] / z).abs() < 1e-12, "{l}");
         assert_eq!(f.component_name(3).to_string(), "a2");
         assert_eq!(f.component_name(4).to_string(), "b2");
+        assert_eq!(f.component_names(), &["a0", "a1", "b1", "a2", "b2", "a3", "b3"]);
+    }
+
+    /// A contour on a plane parallel to the image moves as a whole under
+    /// `v_x`, `v_y` (every point by `−v/Z`), so its signature about the
+    /// centre of gravity does not change: those two columns of `L` vanish,
+    /// and the feature needs the centre of gravity beside it for a full
+    /// task (the built-in scenario `polar-signature` pairs it with
+    /// `(x_n, y_n)`).
+    #[test]
+    fn a_fronto_parallel_contour_does_not_see_vx_vy() {
+        let mut rng = Lcg::new(77);
+        for _ in 0..20 {
+            let poly = star(&mut rng);
+            let t = [rng.range(-0.1, 0.1), rng.range(-0.1, 0.1), rng.range(0.5, 1.5)];
+            let c_m_o = Pose::from_translation_tu_deg(t, [0.0, 0.0, rng.range(-90.0, 90.0)]);
+            let Ok(f) = PolarSignatureFeature::from_polygon(&c_m_o, &poly, 4, 48) else { continue };
+            let l = f.interaction_matrix();
+            let scale = l.amax();
+            for r in 0..l.nrows() {
+                assert!(l[(r, 0)].abs() < 1e-12 * scale && l[(r, 1)].abs() < 1e-12 * scale, "{l}");
+            }
+            // ... while v_z, ω_x, ω_y, ω_z are seen.
+            assert!(l.column(2).amax() > 0.1 * scale && l.column(3).amax() > 1e-3 * scale, "{l}");
+        }
     }
 
     #[test]

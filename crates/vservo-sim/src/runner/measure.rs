@@ -6,7 +6,7 @@
 //! the intrinsics the controller believes (`[noise] estimated_camera`,
 //! coarse calibration). This applies to every feature measured from image
 //! points (points, pixel points, polar points, log-depth, segments, moment
-//! features of polygons, the point of a point-to-line distance, every camera
+//! features and polar signatures of polygons, the point of a point-to-line distance, every camera
 //! of a multi-camera point: `measure_relations`). Lines and ellipses are measured exactly from
 //! their 3D primitive, or, with noise or a coarse calibration, sampled
 //! along their image and fitted back (`contour`); so are the sphere
@@ -21,6 +21,7 @@ use super::{
     camera_loop::ImageMeasurements,
     contour,
     measure_relations::{Rig, push_line_angle, push_point_line_distance},
+    polar_signature::SignatureBuffers,
     world::{Cameras, Geometry},
 };
 use crate::scenario::{
@@ -97,6 +98,8 @@ pub struct CompiledFeature {
     moments: Option<Box<MomentBuffers>>,
     /// The rig of a `multi-camera-point` (`measure_relations`).
     rig: Option<Box<Rig>>,
+    /// The buffers of a `polar-signature` (`polar_signature`).
+    signature: Option<Box<SignatureBuffers>>,
 }
 
 fn selection(spec: &FeatureSpec) -> Selection {
@@ -190,11 +193,17 @@ impl CompiledFeature {
     /// Prepares a feature; moment features compute their normalisation
     /// `(a*, Z*)` from the desired view.
     pub fn new(spec: &FeatureSpec, geometry: &[Geometry], cams: &Cameras, desired_c_m_o: &[Pose]) -> Result<Self> {
-        let mut compiled = Self { spec: spec.clone(), selection: selection(spec), moments: None, rig: None };
+        let mut compiled =
+            Self { spec: spec.clone(), selection: selection(spec), moments: None, rig: None, signature: None };
         if let (FeatureFamily::MultiCameraPoint { rig, point, .. }, Some(Geometry::Points(points))) =
             (&spec.family, geometry.get(spec.target))
         {
             compiled.rig = Some(Box::new(Rig::new(rig, chosen(points, *point)?.len())?));
+        }
+        if let (FeatureFamily::PolarSignature { harmonics, samples }, Some(Geometry::Polygon(p))) =
+            (&spec.family, geometry.get(spec.target))
+        {
+            compiled.signature = Some(Box::new(SignatureBuffers::new(p, *harmonics, *samples)?));
         }
         if let FeatureFamily::Moments { invariants } = spec.family {
             let (shape, kind) = match &geometry[spec.target] {
@@ -451,6 +460,13 @@ impl CompiledFeature {
                 Self::fill_moments(b, cams, &cd_m_oi, &mut desired.noise, desired.image.map(|m| (m, t)))?;
                 let sd = SixMomentFeatures::from_moments(&b.moments, &b.polygon.plane, &b.normalization, b.choice)?;
                 task.push(&s, &sd, sel)?;
+            }
+            (Geometry::Polygon(_), FeatureFamily::PolarSignature { .. }) => {
+                let b = self.signature.as_deref_mut().ok_or_else(|| Error::InvalidParameter {
+                    what: "polar signature",
+                    reason: "not prepared".into(),
+                })?;
+                b.push(task, sel, cams, (current, desired), t)?;
             }
             (_, FeatureFamily::Translation { translation }) => {
                 let kind = match translation {

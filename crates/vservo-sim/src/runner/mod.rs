@@ -38,6 +38,7 @@ mod law;
 mod measure;
 mod measure_relations;
 mod outcome;
+mod polar_signature;
 pub(crate) mod pose_source;
 mod record;
 mod secondary;

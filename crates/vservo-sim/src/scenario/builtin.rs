@@ -89,6 +89,10 @@ pub const ALL: &[Builtin] = &[
     builtin!("moments-images", "The six-moment servo on rendered frames (grey-level region moments)"),
     builtin!("moments-vs-points", "The same rectangle with 4 image points: L far worse conditioned than with moments"),
     builtin!(
+        "polar-signature",
+        "IBVS on a non-convex heptagon: its centre of gravity and the Fourier coefficients of its polar signature"
+    ),
+    builtin!(
         "moments-c-invariants",
         "IBVS with six moment features whose (r1, r2) are the invariants (c6, c9) of a pentagon"
     ),

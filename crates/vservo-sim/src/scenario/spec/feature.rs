@@ -41,6 +41,9 @@ pub enum FeatureKind {
     /// moments) or a `points` target (discrete moments); `(r1, r2)` is
     /// `(sx, sy)` or `(px, py)` after `invariants`.
     Moments,
+    /// The first Fourier coefficients `(a0, a1, b1, …, aK, bK)` of the polar
+    /// signature `ρ(θ)` of a `polygon` about its centre of gravity.
+    PolarSignature,
     /// A translation from the pose: `translation = "cd_t_c" | "c_t_cd" | "c_t_o"`.
     Translation,
     /// θu of a rotation from the pose: `rotation = "cd_R_c" | "c_R_cd"`.
@@ -351,6 +354,21 @@ pub enum FeatureFamily {
         #[serde(default, skip_serializing_if = "is_default")]
         invariants: InvariantsSpec,
     },
+    /// The polar signature of a `polygon` contour (seed 001, "planar
+    /// object with complex shapes"; Collewet & Chaumette 2000):
+    /// `(a0, a1, b1, …, aK, bK)`, the Fourier coefficients of `ρ(θ)`
+    /// about the region's centre of gravity, sampled at `samples`
+    /// directions. It does not see where the region is in the image: pair
+    /// it with `moments` `select = ["xn", "yn"]` for a full task.
+    PolarSignature {
+        /// `K`, 1 to [`MAX_HARMONICS`] (default 4).
+        #[serde(default = "default_harmonics", skip_serializing_if = "is_default_harmonics")]
+        harmonics: usize,
+        /// `N` directions, more than `2K` (no aliasing) and at most
+        /// [`MAX_SIGNATURE_SAMPLES`] (default 64).
+        #[serde(default = "default_signature_samples", skip_serializing_if = "is_default_signature_samples")]
+        samples: usize,
+    },
     /// A translation from the pose.
     Translation {
         /// Which translation.
@@ -382,6 +400,7 @@ impl FeatureFamily {
             FeatureFamily::Sphere {} => FeatureKind::Sphere,
             FeatureFamily::Cylinder {} => FeatureKind::Cylinder,
             FeatureFamily::Moments { .. } => FeatureKind::Moments,
+            FeatureFamily::PolarSignature { .. } => FeatureKind::PolarSignature,
             FeatureFamily::Translation { .. } => FeatureKind::Translation,
             FeatureFamily::ThetaU { .. } => FeatureKind::ThetaU,
         }
@@ -423,6 +442,27 @@ impl FeatureSpec {
 
 fn is_default<T: Default + PartialEq>(x: &T) -> bool {
     *x == T::default()
+}
+
+/// The most harmonics a `polar-signature` feature takes.
+pub const MAX_HARMONICS: usize = 8;
+/// The most directions a `polar-signature` feature samples.
+pub const MAX_SIGNATURE_SAMPLES: usize = 1024;
+
+fn default_harmonics() -> usize {
+    4
+}
+
+fn is_default_harmonics(k: &usize) -> bool {
+    *k == default_harmonics()
+}
+
+fn default_signature_samples() -> usize {
+    64
+}
+
+fn is_default_signature_samples(n: &usize) -> bool {
+    *n == default_signature_samples()
 }
 
 fn first_two() -> [usize; 2] {

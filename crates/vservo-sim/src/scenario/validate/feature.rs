@@ -19,6 +19,7 @@ pub fn accepted_targets(kind: FeatureKind) -> &'static [TargetKind] {
         F::Sphere => &[T::Sphere],
         F::Cylinder => &[T::Cylinder],
         F::Moments => &[T::Polygon, T::Points],
+        F::PolarSignature => &[T::Polygon],
         F::Translation | F::ThetaU => {
             &[T::Points, T::Segments, T::Lines, T::Circle, T::Sphere, T::Cylinder, T::Polygon]
         }
@@ -61,6 +62,10 @@ pub fn component_names(f: &FeatureSpec) -> &'static [&'static str] {
             FeatureFamily::Moments { invariants } => invariants.choice().six_names(),
             _ => &["xn", "yn", "an", "sx", "sy", "alpha"],
         },
+        FeatureKind::PolarSignature => match f.family {
+            FeatureFamily::PolarSignature { harmonics, .. } => &SIGNATURE_NAMES[..2 * harmonics.min(MAX_HARMONICS) + 1],
+            _ => &SIGNATURE_NAMES[..1],
+        },
         FeatureKind::Translation => &["tx", "ty", "tz"],
         FeatureKind::ThetaU => &["tux", "tuy", "tuz"],
     }
@@ -70,6 +75,10 @@ pub fn component_names(f: &FeatureSpec) -> &'static [&'static str] {
 /// camera, then `xi, yi` for rig camera `i`.
 const RIG_NAMES: [&str; 2 * MAX_CAMERAS] =
     ["x0", "y0", "x1", "y1", "x2", "y2", "x3", "y3", "x4", "y4", "x5", "y5", "x6", "y6", "x7", "y7"];
+
+/// Component names of a polar signature: `a0`, then `ak, bk` for harmonic
+/// `k` (core's table covers [`MAX_HARMONICS`]).
+const SIGNATURE_NAMES: [&str; 2 * MAX_HARMONICS + 1] = vservo_core::feature::SIGNATURE_COMPONENT_NAMES;
 
 /// Number of instances of a feature (one per point, segment or line of its
 /// target, or one), assuming a validated target.
@@ -163,6 +172,20 @@ pub(super) fn check_feature(i: usize, f: &FeatureSpec, targets: &[TargetSpec]) -
             ));
         }
     }
+    if let FeatureFamily::PolarSignature { harmonics, samples } = f.family {
+        if !(1..=MAX_HARMONICS).contains(&harmonics) {
+            return Err(issue(key("harmonics"), format!("takes 1 to {MAX_HARMONICS} harmonics, got {harmonics}")));
+        }
+        if samples <= 2 * harmonics || samples > MAX_SIGNATURE_SAMPLES {
+            return Err(issue(
+                key("samples"),
+                format!(
+                    "needs more than 2 × harmonics = {} directions (no aliasing) and at most {MAX_SIGNATURE_SAMPLES}, got {samples}",
+                    2 * harmonics
+                ),
+            ));
+        }
+    }
     if let DepthSpec::Constant(z) = f.family.depth() {
         positive(&key("depth"), z)?;
     }
@@ -210,4 +233,26 @@ pub(super) fn check_moments(i: usize, f: &FeatureSpec, targets: &[TargetSpec], c
             ),
         )
     })
+}
+
+/// The polar signature must be defined at the desired pose: the polygon's
+/// image star-shaped about its centre of gravity, every ray meeting it once.
+pub(super) fn check_polar_signature(i: usize, f: &FeatureSpec, targets: &[TargetSpec], cd_m_o: &Pose) -> Check {
+    let (FeatureFamily::PolarSignature { harmonics, samples }, Some(t)) = (&f.family, targets.get(f.target)) else {
+        return Ok(());
+    };
+    let cd = *cd_m_o * t.pose.as_ref().map(pose).unwrap_or_default();
+    let points = t.shape.points().unwrap_or_default();
+    vservo_core::primitive::PlanarPolygon::new(points.iter().copied().map(Point3::from).collect())
+        .and_then(|poly| vservo_core::feature::PolarSignatureFeature::from_polygon(&cd, &poly, *harmonics, *samples))
+        .map(|_| ())
+        .map_err(|e| {
+            issue(
+                format!("feature[{i}].kind"),
+                format!(
+                    "the polar signature of target {} is undefined at the desired pose: {e} (the contour must be star-shaped about its centre of gravity)",
+                    f.target
+                ),
+            )
+        })
 }

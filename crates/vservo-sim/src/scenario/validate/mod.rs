@@ -230,13 +230,9 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
     check_pose(s)?;
     check_image(s)?;
     effect::check_effects(s)?;
+    // With `[robot] f_m_c` a sweep moves the arm to each drawn start
+    // (`Scenario::reaching`).
     if let Some(w) = &s.sweep {
-        if placed {
-            return Err(issue(
-                "sweep",
-                "a sweep varies the start c_m_o, which [robot] f_m_c fixes: remove f_m_c (the camera then follows [initial])",
-            ));
-        }
         non_negative("sweep.translation", w.translation)?;
         non_negative("sweep.rotation_deg", w.rotation_deg)?;
     }
@@ -249,6 +245,7 @@ pub(super) fn validate(s: &Scenario, needs_features: bool) -> Check {
             if f.kind() == FeatureKind::Moments {
                 check_moments(i, f, &s.targets, &cd)?;
             }
+            feature::check_polar_signature(i, f, &s.targets, &cd)?;
         }
     }
     Ok(())
