@@ -226,7 +226,11 @@ impl Simulation {
     /// stability condition: positive means `‖e‖` decreases), for the
     /// current task and the configured `L̂` and inverse; `None` when it
     /// cannot be computed, and for a priority stack (whose levels are not
-    /// one `L̂⁺ L`).
+    /// one `L̂⁺ L`). With extra control columns `E` (the zoom) it is the
+    /// margin of the camera part `L̂⁺ L`: the zoom column is redundant with
+    /// `v_z` for a target parallel to the image, so `Ĵ⁺ J` of the whole
+    /// `J = [L | E]` has a zero eigenvalue whatever the law (a motion the
+    /// error does not see, not an instability).
     pub(super) fn stability_margin(&self) -> Option<f64> {
         if self.stack.is_some() {
             return None;

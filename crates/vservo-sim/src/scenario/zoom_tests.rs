@@ -98,3 +98,23 @@ fn initial_focal_factor_and_desired_values() {
     let rec = r.recording.expect("recorded");
     assert!(rec.last().expect("rows").q[0] > 1.1);
 }
+
+/// The stability analysis of a zoom run is that of its camera part
+/// `L̂⁺ L` (`I₆` with the pseudo-inverse of the current `L`: margin 1 at
+/// every iteration), not of `Ĵ⁺ J` with `J = [L | E]`, which is singular:
+/// for the square parallel to the image the zoom column is `v_z`'s up to
+/// a factor, so `J` has rank 6 of 7 columns.
+#[test]
+fn stability_margin_is_the_camera_parts() {
+    let s = Scenario::from_toml(ZOOM, "zoom.toml").expect("valid");
+    let mut sim = Simulation::new(&s).expect("builds");
+    let r = sim.run(RunOptions { record: true, analysis: true, frames_every: 0 }).expect("runs");
+    assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+    let rec = r.recording.expect("recorded");
+    for row in rec.rows() {
+        let m = row.stability_margin.expect("computed");
+        assert!((m - 1.0).abs() < 1e-9, "{m}");
+        // Ĵ = [L | E] has rank 6: the law's pseudo-inverse drops one direction.
+        assert_eq!(row.rank, 6);
+    }
+}
