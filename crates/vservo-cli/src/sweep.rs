@@ -166,6 +166,10 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
         None => rayon::ThreadPoolBuilder::new().build().context("cannot start the threads")?,
     };
     let staging = open_output(&out)?;
+    let warnings = output::warnings(&plan.variants);
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
 
     // The centre of each scheme's samples: its desired pose (or its
     // initial pose when the goal is given as feature values), and the
@@ -223,6 +227,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
     let outcomes = outcome_columns(!errors.is_empty());
     let mut settings = output::settings(args.samples, &r, &plan.variants);
     settings.push(("wall time".to_string(), format!("{elapsed:.2} s on {threads} threads")));
+    settings.extend(warnings.into_iter().map(|w| ("warning".to_string(), w)));
     let data = SweepData {
         title: if plan.comparison {
             format!("sweep: {}", labels.join(", "))

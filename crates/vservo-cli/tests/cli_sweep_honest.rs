@@ -199,3 +199,19 @@ fn an_eye_to_hand_sweep_with_a_fixed_camera_moves_the_arm() {
     assert_eq!((ok, invalid), (22, 2), "{}", r.stdout);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_sweep_of_a_tracking_scenario_says_why_nothing_converges() {
+    let dir = fresh_dir("sweep-tracking");
+    let r = vservo(&dir, &["sweep", "stack-tracking-kalman", "-n", "4", "--seed", "1", "--out", "t"]).ok();
+    // stop_error = 0: every run goes to max_iterations, whatever its error.
+    let rows = rows(&dir.join("t/sweep.csv"));
+    assert!(rows.iter().all(|row| row[9] == "iteration-limit"), "{rows:?}");
+    assert!(r.stderr.contains("key `stop_error`") && r.stderr.contains("0 by construction"), "{}", r.stderr);
+    let html = std::fs::read_to_string(dir.join("t/report.html")).unwrap();
+    assert!(html.contains("0 by construction"), "the report carries the warning");
+    // A scenario's own warnings reach the sweep too (λ·dt ≥ 2 here).
+    let r = vservo(&dir, &["sweep", "ibvs-4-points", "-n", "2", "--compare", "control.gain=0.5,60", "--out", "g"]).ok();
+    assert!(r.stderr.contains("gain=60: key `control.gain`"), "{}", r.stderr);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

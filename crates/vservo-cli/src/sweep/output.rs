@@ -54,8 +54,8 @@ pub(super) fn settings(samples: usize, r: &Ranges, variants: &[Variant]) -> Vec<
     out.push(("seed".to_string(), r.seed.to_string()));
     out.push((
         "invalid starts".to_string(),
-        "a tracked point outside the image or behind the camera at the initial pose: counted apart, not in the \
-         success rate"
+        "a tracked point outside the image or behind the camera at the initial pose, or a start the robot \
+         cannot reach: counted apart, not in the success rate"
             .to_string(),
     ));
     for v in variants {
@@ -63,6 +63,29 @@ pub(super) fn settings(samples: usize, r: &Ranges, variants: &[Variant]) -> Vec<
             out.push((
                 format!("{}: centre", v.label),
                 "no desired pose (desired feature values): samples drawn around the initial pose".into(),
+            ));
+        }
+    }
+    out
+}
+
+/// What a reader of the sweep must know about each scheme: the
+/// scenario's own warnings (`Scenario::warnings`) and, for a tracking
+/// scenario (`stop_error = 0`), that its success rate is 0 by
+/// construction.
+pub(super) fn warnings(variants: &[Variant]) -> Vec<String> {
+    let mut out = Vec::new();
+    for v in variants {
+        let s = &v.loaded.scenario;
+        for w in s.warnings() {
+            out.push(format!("{}: key `{}`: {}", v.label, w.key, w.message));
+        }
+        if s.stop_error == 0.0 {
+            out.push(format!(
+                "{}: key `stop_error`: 0 runs every iteration (tracking): no sample can converge, so the success \
+                 rate is 0 by construction; read the final errors in sweep.csv, or set \
+                 stop_error > 0",
+                v.label
             ));
         }
     }
