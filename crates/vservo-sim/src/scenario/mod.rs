@@ -110,7 +110,7 @@ impl Scenario {
     /// scenario's own `q0_deg`. `Ok(None)` for every other robot (their
     /// start is a pose already).
     ///
-    /// Errors: the arm cannot be built, or [`SimError::Unreachable`].
+    /// Errors: the arm cannot be built, or [`crate::SimError::Unreachable`].
     pub fn reaching(&self, c_m_o: &vservo_core::Pose) -> Result<Option<Scenario>, crate::SimError> {
         let RobotSpec::EyeToHand { model, q0_deg, e_m_o, f_m_c: Some(f_m_c), .. } = &self.robot else {
             return Ok(None);
