@@ -196,7 +196,7 @@ pub fn measure(quick: bool) -> Result<(Vec<Row>, usize)> {
     rows.push(time(name, sweep_samples, 1, || {
         let n: usize = (0..sweep_size)
             .into_par_iter()
-            .map(|i| run_sample(&scenario, &(centre_pose * displacement(&r, i))).iterations)
+            .map(|i| run_sample(&scenario, &(centre_pose * displacement(&r, i)), i).iterations)
             .sum();
         black_box(n);
     }));

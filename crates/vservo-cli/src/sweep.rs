@@ -187,7 +187,7 @@ pub fn sweep(args: &SweepArgs) -> Result<()> {
                 let row = match motion.initial_pose(&r, i, &cd_m_o) {
                     Ok(c_m_o) => {
                         let (rotation_deg, distance) = offset(&c_m_o, &cd_m_o);
-                        let run = run_sample(scenarios[k], &c_m_o);
+                        let run = run_sample(scenarios[k], &c_m_o, i);
                         let error = run.message.filter(|_| run.outcome == SampleOutcome::Error);
                         Row {
                             scheme: k,

@@ -6,6 +6,13 @@
 //! splittable pseudorandom number generators", OOPSLA 2014 (the finaliser is
 //! the MurmurHash3 mixer variant given there).
 
+/// A seed for stream `stream` of a study seeded by `seed` (sample `i` of a
+/// sweep, say): SplitMix64's output for `seed ⊕ mix(stream)`, so nearby
+/// seeds and streams give unrelated values.
+pub fn derive_seed(seed: u64, stream: u64) -> u64 {
+    SplitMix64::new(seed ^ SplitMix64::new(stream).next_u64()).next_u64()
+}
+
 /// SplitMix64 generator: 64-bit state, period 2⁶⁴, passes BigCrush. Not
 /// cryptographic.
 #[derive(Debug, Clone)]

@@ -179,7 +179,9 @@ pub fn builtin_names() -> Vec<&'static str> {
 }
 
 /// sweep(scenario, initial_poses) -> list[RunResult]: one unrecorded run
-/// per initial pose `c_m_o` (the GIL is released while the runs execute).
+/// per initial pose `c_m_o`, run `i` with the noise of sample `i` (as
+/// `vservo sweep`: each its own); the GIL is released while the runs
+/// execute.
 #[pyfunction]
 pub fn sweep(
     py: Python<'_>,
@@ -191,7 +193,14 @@ pub fn sweep(
     let results: Result<Vec<RunResult>, _> = py.detach(|| {
         poses
             .iter()
-            .map(|p| Simulation::with_initial_pose(s, p).and_then(|mut sim| sim.run(RunOptions::default())))
+            .enumerate()
+            .map(|(i, p)| {
+                Simulation::builder(s)
+                    .initial_pose(*p)
+                    .noise_of_sample(i)
+                    .build()
+                    .and_then(|mut sim| sim.run(RunOptions::default()))
+            })
             .collect()
     });
     Ok(results.map_err(sim)?.into_iter().map(PyRunResult).collect())

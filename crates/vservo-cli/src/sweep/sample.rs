@@ -25,6 +25,7 @@
 //!   tz)` uniform in `±translation` per axis and a rotation about `y`
 //!   uniform in `±rotation_deg`.
 
+use vservo::core::random::derive_seed;
 use vservo::core::testing::Lcg;
 use vservo::sim::Robot as _;
 use vservo::sim::SimError;
@@ -88,7 +89,7 @@ impl Motion {
     /// The initial pose of sample `i` around the centre `cd_m_o`; an error
     /// message when the drawn configuration is beyond the robot's limits.
     pub fn initial_pose(&self, r: &Ranges, i: usize, cd_m_o: &Pose) -> Result<Pose, String> {
-        let mut rng = Lcg::new(splitmix64(r.seed ^ splitmix64(i as u64)));
+        let mut rng = Lcg::new(derive_seed(r.seed, i as u64));
         match self {
             Motion::SixDof => Ok(*cd_m_o * displacement_with(&mut rng, r)),
             Motion::PanTilt { q0 } => {
@@ -114,13 +115,6 @@ impl Motion {
     }
 }
 
-pub(crate) fn splitmix64(mut x: u64) -> u64 {
-    x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    x ^ (x >> 31)
-}
-
 fn displacement_with(rng: &mut Lcg, r: &Ranges) -> Pose {
     let t = rng.vector3(r.translation);
     let [x, y, z] = loop {
@@ -138,7 +132,7 @@ fn displacement_with(rng: &mut Lcg, r: &Ranges) -> Pose {
 /// translation uniform in `±translation` per axis, rotation by an angle
 /// uniform in `[0, rotation_deg]` about a uniform random axis.
 pub fn displacement(r: &Ranges, i: usize) -> Pose {
-    let mut rng = Lcg::new(splitmix64(r.seed ^ splitmix64(i as u64)));
+    let mut rng = Lcg::new(derive_seed(r.seed, i as u64));
     displacement_with(&mut rng, r)
 }
 
@@ -173,8 +167,11 @@ impl SampleRun {
 /// `feature-left-image`, or a start an eye-to-hand arm with a fixed camera
 /// (`[robot] f_m_c`) cannot reach within its joint limits, is
 /// [`SampleOutcome::InvalidStart`].
-pub fn run_sample(s: &Scenario, c_m_o: &Pose) -> SampleRun {
-    let mut sim = match Simulation::with_initial_pose(s, c_m_o) {
+///
+/// The pixel and image noise is that of sample `sample`
+/// (`SimulationBuilder::noise_of_sample`): every sample has its own.
+pub fn run_sample(s: &Scenario, c_m_o: &Pose, sample: usize) -> SampleRun {
+    let mut sim = match Simulation::builder(s).initial_pose(*c_m_o).noise_of_sample(sample).build() {
         Ok(sim) => sim,
         // An arm holding the object for a fixed camera cannot get there.
         Err(e @ SimError::Unreachable { .. }) => {
@@ -276,7 +273,7 @@ mod tests {
         let cd_m_o = s.desired_pose().unwrap();
         let tally = |m: Motion| {
             let runs: Vec<SampleRun> =
-                (0..12).map(|i| run_sample(&s, &m.initial_pose(&r, i, &cd_m_o).unwrap())).collect();
+                (0..12).map(|i| run_sample(&s, &m.initial_pose(&r, i, &cd_m_o).unwrap(), i)).collect();
             let n = |o: SampleOutcome| runs.iter().filter(|x| x.outcome == o).count();
             (n(SampleOutcome::Run(Outcome::Converged)), n(SampleOutcome::InvalidStart))
         };
@@ -284,5 +281,21 @@ mod tests {
         let (planar_ok, planar_invalid) = tally(Motion::Planar);
         assert_eq!(six_ok, 0, "six-dof samples: {six_invalid} invalid");
         assert!(planar_ok > 0 && planar_ok == 12 - planar_invalid, "{planar_ok} converged, {planar_invalid} invalid");
+    }
+
+    /// Each sample has its own noise: the same start as two samples ends
+    /// differently, as the same sample identically; without noise the
+    /// sample index changes nothing.
+    #[test]
+    fn every_sample_has_its_own_noise() {
+        let mut s = crate::source::load("ibvs-4-points").unwrap().scenario;
+        let start = s.initial_pose();
+        let exact: Vec<f64> = (0..2).map(|i| run_sample(&s, &start, i).final_error).collect();
+        assert_eq!(exact[0], exact[1]);
+        s.noise.pixel_sigma = 0.5;
+        let noisy: Vec<f64> = (0..2).map(|i| run_sample(&s, &start, i).final_error).collect();
+        assert_ne!(noisy[0], noisy[1]);
+        // Sample 1 again: the same noise.
+        assert_eq!(run_sample(&s, &start, 1).final_error, noisy[1]);
     }
 }

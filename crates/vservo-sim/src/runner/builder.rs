@@ -37,11 +37,29 @@ pub struct SimulationBuilder<'a> {
     initial: Option<Pose>,
     robot: Option<Box<dyn Robot + Send>>,
     features: Vec<Box<dyn FeatureSource>>,
+    noise_seed: Option<u64>,
 }
 
 impl<'a> SimulationBuilder<'a> {
     pub(super) fn new(scenario: &'a Scenario) -> Self {
-        Self { scenario, initial: None, robot: None, features: Vec::new() }
+        Self { scenario, initial: None, robot: None, features: Vec::new(), noise_seed: None }
+    }
+
+    /// Seeds the pixel noise and the rendered frames' noise with `seed`
+    /// instead of `[noise] seed`.
+    pub fn noise_seed(mut self, seed: u64) -> Self {
+        self.noise_seed = Some(seed);
+        self
+    }
+
+    /// The noise of sample `i` of a study of this scenario (a sweep, a
+    /// list of starts): seeded by `derive_seed([noise] seed, !i)`
+    /// (`vservo_core::random::derive_seed`), so every sample has its own
+    /// noise and sample `i` the same in every scheme of a comparison
+    /// (common random numbers).
+    pub fn noise_of_sample(self, i: usize) -> Self {
+        let seed = vservo_core::random::derive_seed(self.scenario.noise.seed, !(i as u64));
+        self.noise_seed(seed)
     }
 
     /// Starts from `c_m_o` (target 0 in the camera frame) instead of the
@@ -85,11 +103,14 @@ impl<'a> SimulationBuilder<'a> {
         }
         // A camera fixed by `f_m_c` sees the object where the arm holds it:
         // another start is another arm configuration.
-        let reached = match self.initial {
+        let mut owned = match self.initial {
             Some(c_m_o) if self.robot.is_none() => self.scenario.reaching(&c_m_o)?,
             _ => None,
         };
-        let scenario = reached.as_ref().unwrap_or(self.scenario);
+        if let Some(seed) = self.noise_seed {
+            owned.get_or_insert_with(|| self.scenario.clone()).noise.seed = seed;
+        }
+        let scenario = owned.as_ref().unwrap_or(self.scenario);
         let cams = Cameras::new(scenario)?;
         let geometry = scenario.targets.iter().map(world::geometry).collect::<Result<Vec<_>, _>>()?;
         let o0_m_oi: Vec<Pose> =
