@@ -61,6 +61,7 @@ pub fn run_data(sim: &Simulation, scenario: &Scenario, text: &str, result: &RunR
     data.fixed_camera = matches!(scenario.robot, RobotSpec::EyeToHand { .. });
     let Some(rec) = &result.recording else { return data };
     data.error_names = unique_names(&rec.names);
+    data.error_levels = rec.levels.clone();
     let (nq, nqd) = rec.iter().next().map_or((0, 0), |r| (r.q.len(), r.q_dot.len()));
     if nq + nqd > 0 {
         let (q_names, q_dot_names) = joint_names(&scenario.robot, nq, nqd);

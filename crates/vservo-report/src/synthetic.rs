@@ -72,6 +72,7 @@ pub fn exponential_run(name: &str, n: usize, lambda: f64) -> RunData {
         camera: None,
         joints: None,
         fixed_camera: false,
+        error_levels: Vec::new(),
     }
 }
 
@@ -108,6 +109,7 @@ fn filled(n: usize, value: f64, points: Option<[f64; 2]>) -> RunData {
         camera: None,
         joints: None,
         fixed_camera: false,
+        error_levels: Vec::new(),
         ..Default::default()
     }
 }

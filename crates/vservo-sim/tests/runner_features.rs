@@ -303,3 +303,27 @@ fn builtins_without_recording() {
         assert_eq!(with.final_c_m_o, without.final_c_m_o);
     }
 }
+
+/// A priority stack's recording knows the level of each task row, and
+/// gives `‖e_i‖` per level: on `stack-tracking-kalman` (level 0 the centre
+/// point, level 1 the four corners) the levels' norms make up `‖e‖`, and
+/// level 0 is tracked far more tightly than level 1 at the end.
+#[test]
+fn a_stack_recording_gives_each_levels_error() {
+    let s = parse(builtin::get("stack-tracking-kalman").expect("built in").text);
+    let (_, rec) = run(&s);
+    assert_eq!(rec.levels, [0, 0, 1, 1, 1, 1, 1, 1, 1, 1]);
+    assert_eq!(rec.level_count(), 2);
+    for i in [0, 10, rec.len() - 1] {
+        let (e0, e1) = (rec.level_error_norm(i, 0), rec.level_error_norm(i, 1));
+        let e = rec.get(i).expect("row").e_norm;
+        assert!((e0.hypot(e1) - e).abs() <= 1e-12 * e.max(1e-300), "{e0} {e1} {e}");
+    }
+    let last = rec.len() - 1;
+    assert!(rec.level_error_norm(last, 0) < 1e-9, "{}", rec.level_error_norm(last, 0));
+    assert!(rec.level_error_norm(last, 2).is_nan() && rec.level_error_norm(rec.len(), 0).is_nan());
+    // A single task: one level, its norm the whole ‖e‖.
+    let (_, single) = run(&parse(EXAMPLE));
+    assert!(single.levels.is_empty() && single.level_count() == 1);
+    assert_eq!(single.level_error_norm(5, 0), single.get(5).expect("row").e_norm);
+}

@@ -139,6 +139,9 @@ pub struct RunData {
     /// The camera is fixed (eye-to-hand): no camera velocity or camera
     /// path is drawn for it.
     pub fixed_camera: bool,
+    /// With a priority stack, the level of each error component (`0` the
+    /// highest); empty for a single task.
+    pub error_levels: Vec<usize>,
 }
 
 /// The joint positions and velocities of a run.
@@ -186,6 +189,20 @@ impl RunData {
             Some(n) if !n.is_empty() => n.clone(),
             _ => format!("e{i}"),
         }
+    }
+
+    /// Number of priority levels (1 for a single task).
+    pub fn level_count(&self) -> usize {
+        self.error_levels.iter().max().map_or(1, |l| l + 1)
+    }
+
+    /// `‖e_level‖` of one iteration: the norm of the error components of
+    /// that priority level (`None` for a single task).
+    pub fn level_error_norm(&self, it: &IterationRecord, level: usize) -> Option<f64> {
+        if self.error_levels.is_empty() || level >= self.level_count() {
+            return None;
+        }
+        Some(it.e.iter().zip(&self.error_levels).filter(|(_, l)| **l == level).map(|(e, _)| e * e).sum::<f64>().sqrt())
     }
 
     /// `‖e‖` at the last iteration where it is finite.

@@ -50,9 +50,17 @@ fn summary_rows(r: &RunData) -> Vec<(String, String)> {
         ("outcome".to_string(), r.outcome.map_or("—".to_string(), |o| o.name().to_string())),
         ("iterations".to_string(), r.iterations.len().to_string()),
         ("final ‖e‖".to_string(), fmt_opt(r.final_error_norm(), |e| format!("{e:.3e}"))),
+    ];
+    if let Some(last) = r.iterations.last().filter(|_| r.level_count() > 1) {
+        let per_level: Vec<String> = (0..r.level_count())
+            .filter_map(|l| r.level_error_norm(last, l).map(|e| format!("level {l}: {e:.3e}")))
+            .collect();
+        rows.push(("final ‖e‖ per level".to_string(), per_level.join(", ")));
+    }
+    rows.extend([
         ("time (s)".to_string(), fmt_opt(r.final_time(), |t| format!("{t:.3}"))),
         ("dt (s)".to_string(), if r.dt.is_finite() { format!("{}", r.dt) } else { "—".to_string() }),
-    ];
+    ]);
     rows.extend(r.summary.iter().cloned());
     rows
 }

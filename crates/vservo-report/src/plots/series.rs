@@ -46,6 +46,14 @@ pub(crate) fn error_norm_plot<DB: DrawingBackend>(
         curves.push(Curve::new(c, iter_x(r).zip(r.iterations.iter().map(|it| it.e_norm)).collect()));
         if cmp {
             legend.push(entry(*label, Swatch::Line(c)));
+        } else if r.level_count() > 1 {
+            // A priority stack: each level's ‖e_i‖ beside the whole ‖e‖.
+            legend.push(entry("‖e‖", Swatch::Line(c)));
+            for level in 0..r.level_count() {
+                let norms = r.iterations.iter().map(|it| r.level_error_norm(it, level).unwrap_or(f64::NAN));
+                curves.push(Curve { colour: colour(level + 1), points: iter_x(r).zip(norms).collect(), dashed: true });
+                legend.push(entry(format!("‖e{level}‖ (level {level})"), Swatch::Dashed(colour(level + 1))));
+            }
         }
     }
     let area = with_legend(area, &legend)?;

@@ -349,6 +349,9 @@ impl Simulation {
         self.teach_zoom()?;
         let mut recording =
             options.record.then(|| Recording::new(self.scenario.max_iterations, joints, inputs, self.tracked.len()));
+        if let (Some(rec), Some(stack)) = (&mut recording, &self.stack) {
+            rec.levels = stack.row_levels();
+        }
         let mut q_before = [0.0; crate::MAX_JOINTS];
         let known = self.scenario.control.feed_forward == FeedForwardSpec::Known;
         let mut last_error = f64::NAN;

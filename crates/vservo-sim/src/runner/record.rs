@@ -90,6 +90,9 @@ impl std::ops::Deref for RowView<'_> {
 pub struct Recording {
     /// Component names of the task (`x`, `y`, ...), `k` of them.
     pub names: Vec<&'static str>,
+    /// The priority level of each task row with a priority stack
+    /// (`level` on `[[feature]]`), empty for a single task.
+    pub levels: Vec<usize>,
     rows: Vec<Row>,
     s: Vec<f64>,
     e: Vec<f64>,
@@ -128,6 +131,7 @@ impl Recording {
         let cap = max_iterations.min(RESERVED_ROWS);
         Self {
             names: Vec::new(),
+            levels: Vec::new(),
             rows: Vec::with_capacity(cap),
             s: Vec::new(),
             e: Vec::new(),
@@ -142,6 +146,25 @@ impl Recording {
     /// Number of task components `k` per row.
     pub fn task_dim(&self) -> usize {
         self.names.len()
+    }
+
+    /// Number of priority levels (1 for a single task).
+    pub fn level_count(&self) -> usize {
+        self.levels.iter().max().map_or(1, |l| l + 1)
+    }
+
+    /// `‖e_level‖` at row `i`: the norm of the error rows of one priority
+    /// level (the whole `‖e‖` for level 0 of a single task; NaN for a row
+    /// or level that does not exist).
+    pub fn level_error_norm(&self, i: usize, level: usize) -> f64 {
+        let Some(row) = self.get(i) else { return f64::NAN };
+        if self.levels.is_empty() {
+            return if level == 0 { row.e_norm } else { f64::NAN };
+        }
+        if level >= self.level_count() {
+            return f64::NAN;
+        }
+        row.e.iter().zip(&self.levels).filter(|(_, l)| **l == level).map(|(e, _)| e * e).sum::<f64>().sqrt()
     }
 
     /// Number of configuration variables `q` per row (0: no joints).

@@ -47,6 +47,15 @@ pub(super) struct StackLaw {
 }
 
 impl StackLaw {
+    /// The priority level of every row of the measured task (file order).
+    pub(super) fn row_levels(&self) -> Vec<usize> {
+        let mut levels = vec![0; self.rows];
+        for (level, rows) in &self.blocks {
+            levels[rows.clone()].iter_mut().for_each(|l| *l = *level);
+        }
+        levels
+    }
+
     /// The command (camera screw or `q̇`) of the last iteration.
     pub(super) fn command(&self) -> &[f64] {
         self.stack.output().command()
