@@ -143,6 +143,9 @@ fn another_start_moves_the_arm_not_the_fixed_camera() {
     let gap = start.inverse() * first;
     assert!(gap.translation.norm() < 1e-9 && ThetaU::from_rotation(&gap.rotation).angle() < 1e-9, "{first} vs {start}");
     assert_eq!(r.outcome, Outcome::Converged, "{}", r.message);
+    // A [sweep] table is accepted with f_m_c: a sweep moves the arm.
+    let swept = format!("{}\n[sweep]\ntranslation = 0.02\nrotation_deg = 5.0\n", placed(&f_m_c, None));
+    assert!(Scenario::from_toml(&swept, "t").is_ok());
     // An object 10 m away is out of the arm's reach: a typed error.
     let far = Pose::new(nalgebra::Vector3::new(0.0, 0.0, 10.0), ThetaU::from_degrees(0.0, 0.0, 0.0));
     let e = Simulation::with_initial_pose(&s, &far).err().expect("unreachable");
