@@ -6,12 +6,10 @@ use nalgebra::{DMatrix, Point3, Vector3};
 use std::hint::black_box;
 use vservo_core::{
     Pose, ThetaU,
-    feature::{
-        InvariantChoice, MomentKind, MomentNormalization, Moments, PointFeature, SixMomentFeatures, VisualFeature,
-        rows_mut,
-    },
-    primitive::{ImagePolygon, InverseDepthPlane, PlanarPolygon},
+    feature::{PointFeature, VisualFeature, rows_mut},
 };
+
+mod workloads;
 
 fn square() -> [Point3<f64>; 4] {
     [Point3::new(-0.1, -0.1, 0.0), Point3::new(0.1, -0.1, 0.0), Point3::new(0.1, 0.1, 0.0), Point3::new(-0.1, 0.1, 0.0)]
@@ -41,26 +39,12 @@ fn bench_points(c: &mut Criterion) {
 }
 
 fn bench_moments(c: &mut Criterion) {
-    let c_m_o = Pose::new(Vector3::new(0.05, -0.03, 0.9), ThetaU::from_degrees(8.0, -6.0, 30.0));
-    let cd_m_o = Pose::from_translation(Vector3::new(0.0, 0.0, 0.5));
-    let rectangle = PlanarPolygon::new(vec![
-        Point3::new(-0.15, -0.1, 0.0),
-        Point3::new(0.15, -0.1, 0.0),
-        Point3::new(0.15, 0.1, 0.0),
-        Point3::new(-0.15, 0.1, 0.0),
-    ])
-    .expect("valid polygon");
-    let norm = MomentNormalization::from_desired_polygon(&cd_m_o, &rectangle, MomentKind::Region).expect("valid");
-    let mut image = ImagePolygon { vertices: Vec::with_capacity(8), plane: InverseDepthPlane::default() };
-    let mut moments = Moments::new(vservo_core::feature::SIX_FEATURES_ORDER).expect("valid order");
+    let mut w = workloads::MomentsWorkload::new();
     let mut s = vec![0.0; 6];
     let mut l = DMatrix::zeros(6, 6);
     c.bench_function("features/6 moments (project + Green + s + L)", |b| {
         b.iter(|| {
-            rectangle.project_into(black_box(&c_m_o), &mut image).expect("visible");
-            moments.fill_region(&image.vertices).expect("non-degenerate");
-            let f = SixMomentFeatures::from_moments(&moments, &image.plane, &norm, InvariantChoice::Symmetric)
-                .expect("defined");
+            let f = w.measure();
             f.value(&mut s);
             f.interaction(rows_mut(&mut l, 0, 6));
         })

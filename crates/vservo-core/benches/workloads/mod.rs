@@ -1,6 +1,6 @@
-//! Workloads shared by `benches/control.rs` (timed by criterion) and
-//! `examples/ibvs_loop.rs` (repeated for instruction-count profiles), so
-//! that both measure the same code.
+//! Workloads shared by `benches/control.rs`, `benches/features.rs` (timed
+//! by criterion) and `examples/ibvs_loop.rs` (repeated for
+//! instruction-count profiles), so that all measure the same code.
 
 use nalgebra::{Point3, Vector3};
 use std::hint::black_box;
@@ -55,13 +55,19 @@ impl MomentsWorkload {
         }
     }
 
-    /// One iteration: projection, moments, features, task, law.
-    pub fn step(&mut self) -> Screw {
+    /// The measurement of one iteration: projection, moments (Green's
+    /// theorem), the six features and their `L` (`benches/features.rs`).
+    pub fn measure(&mut self) -> SixMomentFeatures {
         self.rectangle.project_into(black_box(&self.c_m_o), &mut self.image).expect("visible");
         self.moments.fill_region(&self.image.vertices).expect("non-degenerate");
-        let s =
-            SixMomentFeatures::from_moments(&self.moments, &self.image.plane, &self.norm, InvariantChoice::Symmetric)
-                .expect("defined");
+        SixMomentFeatures::from_moments(&self.moments, &self.image.plane, &self.norm, InvariantChoice::Symmetric)
+            .expect("defined")
+    }
+
+    /// One iteration: [`measure`](Self::measure), task, law.
+    #[allow(dead_code)] // not used by `benches/features.rs`
+    pub fn step(&mut self) -> Screw {
+        let s = self.measure();
         self.task.clear();
         self.task.push(&s, &self.desired, Selection::all()).expect("finite");
         *self.servo.compute(&self.task).expect("ok").velocity()
