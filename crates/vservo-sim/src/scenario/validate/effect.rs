@@ -113,35 +113,41 @@ pub(super) fn check_effects(s: &Scenario) -> Check {
 mod tests {
     use crate::scenario::{Scenario, builtin};
 
-    fn refused(name: &str, edit: impl Fn(&str) -> String, key: &str) {
-        let text = edit(builtin::get(name).expect("built in").text);
-        let e = Scenario::from_toml(&text, "test").expect_err("refused");
-        assert!(e.to_string().contains(key), "{e}");
-        assert!(e.to_string().contains("no effect"), "a reason: {e}");
+    /// The message of the error a built-in gets once edited (the edit must
+    /// change its text).
+    fn refusal(name: &str, edit: impl Fn(&str) -> String) -> String {
+        let original = builtin::get(name).expect("built in").text;
+        let text = edit(original);
+        assert_ne!(text, original, "{name}: the edit changed nothing");
+        Scenario::from_toml(&text, "test").expect_err("refused").to_string()
     }
 
     #[test]
     fn settings_without_effect_are_refused_with_the_reason() {
-        refused("ibvs-4-points", |t| t.replace("[control]", "[control]\nfeed_forward = \"known\""), "feed_forward");
-        refused(
-            "ibvs-local-minimum",
-            |t| t.replace("[control]", "[control]\nsaturation = \"scale-components\""),
-            "control.saturation",
-        );
-        refused(
-            "pan-tilt-tracking-p",
-            |t| t.replace("kind = \"point\"", "kind = \"point\"\ndepth = { constant = 0.5 }"),
-            "depth",
-        );
-        refused(
-            "ibvs-4-points-desired",
-            |t| t.replace("kind = \"point\"", "kind = \"point\"\ndepth = { constant = 0.5 }"),
-            "depth",
-        );
-        refused("ibvs-learned", |t| t.replace("kind = \"point\"", "kind = \"point\"\ndepth = \"desired\""), "depth");
-        refused("pbvs-cdtc-tu", |t| format!("{t}\n[noise]\npixel_sigma = 0.5\n"), "noise.pixel_sigma");
-        refused("stack-tracking-kalman", |t| t.replace("[control]\n", "[control]\ngain = 0.7\n"), "control.gain");
-        refused("moments-images", |t| t.replace("[image]", "[image]\ndot_radius = 0.02"), "image.dot_radius");
+        let point_depth =
+            |d: &'static str| move |t: &str| t.replace("kind = \"point\"", &format!("kind = \"point\"\n{d}"));
+        let cases: Vec<(String, &str)> = vec![
+            (
+                refusal("ibvs-4-points", |t| t.replace("[control]", "[control]\nfeed_forward = \"known\"")),
+                "feed_forward",
+            ),
+            (
+                refusal("ibvs-local-minimum", |t| {
+                    t.replace("[control]", "[control]\nsaturation = \"scale-components\"")
+                }),
+                "control.saturation",
+            ),
+            (refusal("pan-tilt-tracking-p", point_depth("depth = { constant = 0.5 }")), "depth"),
+            (refusal("ibvs-4-points-desired", point_depth("depth = { constant = 0.5 }")), "depth"),
+            (refusal("ibvs-learned", point_depth("depth = \"desired\"")), "depth"),
+            (refusal("pbvs-cdtc-tu", |t| format!("{t}\n[noise]\npixel_sigma = 0.5\n")), "noise.pixel_sigma"),
+            (refusal("stack-tracking-kalman", |t| t.replace("[control]\n", "[control]\ngain = 0.7\n")), "control.gain"),
+            (refusal("moments-images", |t| t.replace("[image]", "[image]\ndot_radius = 0.02")), "image.dot_radius"),
+        ];
+        for (message, key) in &cases {
+            assert!(message.contains(key), "names its key `{key}`: {message}");
+            assert!(message.contains("no effect"), "gives the reason: {message}");
+        }
     }
 
     #[test]
