@@ -99,3 +99,15 @@ def test_scenario_errors(tmp_path):
     behind = sc.run(initial_pose=vs.Pose([0, 0, -1.0]))
     assert behind.outcome == "feature-left-image" and behind.iterations == 0 and not behind.converged
     assert "behind the camera" in behind.message
+
+
+def test_every_sweep_run_has_its_own_noise():
+    d = vs.Scenario.builtin("ibvs-4-points").to_dict()
+    d["noise"] = {"seed": 3, "pixel_sigma": 0.5}
+    sc = vs.Scenario.from_dict(d)
+    p = vs.Pose([0.0, 0.0, 1.0], [0, 0, np.radians(10)])
+    a, b, _ = vs.sweep(sc, [p, p, p])
+    # the same start, two samples: two noise sequences
+    assert a.final_error != b.final_error
+    # run i has sample i's noise: a second sweep repeats it
+    assert vs.sweep(sc, [p, p])[1].final_error == b.final_error
