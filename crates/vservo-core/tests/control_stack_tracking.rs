@@ -188,3 +188,62 @@ fn stack_tracking_bad_input_is_a_typed_error() {
     let fresh = pi.compute(&[Level::new(&t0).integral(0.5)]).expect("ok").command().to_vec();
     assert_eq!(fresh, p_cmd);
 }
+
+/// Anti-windup in the stack (as `anti_windup_holds_the_integral_while_saturated`
+/// for the servo): from 0.18 m aside with a 0.2 m/s limit, level 0's
+/// integral charges while the command is saturated and drives `‖e_0‖`
+/// above its start; held while saturated, `‖e_0‖` never rises above its
+/// start and settles sooner. The stack's own saturation and a reported
+/// actuator scale give the same run, bit for bit.
+#[test]
+fn stack_anti_windup_holds_the_level_integrals_while_saturated() {
+    const MAX_LINEAR: f64 = 0.2;
+    let run = |anti_windup: bool, in_stack: bool| -> Vec<f64> {
+        let saturation = in_stack.then(|| vservo_core::control::Saturation::screw(MAX_LINEAR, f64::INFINITY));
+        let config = StackConfig { period: Some(DT), saturation, anti_windup, ..StackConfig::default() };
+        let mut stack = PriorityStack::new(config).expect("valid");
+        let cd_m_o = desired_pose();
+        let mut camera = FreeCamera::new(Pose::from_translation(Vector3::new(0.15, -0.1, 0.85)));
+        let (mut t0, mut t1) = (Task::new(), Task::new());
+        let mut e0 = vec![];
+        for k in 0..2000 {
+            let w_m_o = Pose::from_translation(target_velocity() * (k as f64 * DT));
+            let c_m_o = camera.c_m_o * w_m_o;
+            centre_task(&mut t0, &c_m_o);
+            four_points(&mut t1, &c_m_o, &cd_m_o).expect("visible");
+            let levels = [Level::new(&t0).lambda(LAMBDA).integral(0.01), Level::new(&t1).lambda(LAMBDA)];
+            let v = *stack.compute(&levels).expect("ok").velocity();
+            e0.push(t0.error_norm());
+            let applied = if in_stack {
+                v
+            } else {
+                let (applied, scale) = vservo_core::control::saturate(&v, MAX_LINEAR, f64::INFINITY);
+                stack.report_applied_scale(scale).expect("a scale in [0, 1]");
+                applied
+            };
+            camera.apply(&applied, DT).expect("finite");
+        }
+        e0
+    };
+    let wound = run(false, true);
+    let held = run(true, true);
+    assert_eq!(run(true, false), held, "a reported actuator saturation acts as the stack's own");
+    assert_eq!(run(false, false), wound);
+    let peak = |e: &[f64]| e.iter().fold(0.0f64, |m, x| m.max(*x));
+    let settled = |e: &[f64]| e.iter().rposition(|x| *x >= 1e-3).expect("above 1e-3 at the start") + 1;
+    let start = wound[0];
+    eprintln!(
+        "stack level 0: ‖e_0‖ at start {start:.3e}; peak {:.3e} (PI), {:.3e} (anti-windup); \
+         below 1e-3 from iteration {} (PI), {} (anti-windup); final {:.1e}, {:.1e}",
+        peak(&wound),
+        peak(&held),
+        settled(&wound),
+        settled(&held),
+        wound[wound.len() - 1],
+        held[held.len() - 1]
+    );
+    assert!(peak(&wound) > 1.2 * start, "the wound-up integral drives ‖e_0‖ up: {}", peak(&wound));
+    assert_eq!(peak(&held), start, "held, ‖e_0‖ never exceeds its start");
+    assert!(settled(&held) < settled(&wound), "and settles sooner");
+    assert!(held[held.len() - 1] < 1e-6, "level 0 is still tracked: {}", held[held.len() - 1]);
+}

@@ -9,7 +9,7 @@ use control_common::*;
 use nalgebra::Vector3;
 use vservo_core::{
     Pose, Screw,
-    control::{FreeCamera, KalmanConfig, Servo, ServoBuilder, TargetMotion, Task},
+    control::{FreeCamera, KalmanConfig, Saturation, Servo, ServoBuilder, TargetMotion, Task, saturate},
 };
 
 /// Target velocity in the world frame (m/s).
@@ -127,4 +127,70 @@ fn kalman_estimate_with_noisy_measurements() {
     }
     assert!(results[0] < results[1], "a small process noise filters better");
     assert!(results[0] < 2e-3);
+}
+
+/// Integrator windup (Åström & Hägglund 1995): the camera starts 0.29 m
+/// from a target that moves at 5.5 cm/s, with a 0.1 m/s speed limit.
+/// While the command is saturated a PI law keeps charging its integral
+/// with the large error and overshoots once it has caught up; holding the
+/// integral while saturated (anti-windup) removes most of the overshoot
+/// and settles sooner, and the tracking error still vanishes. The servo's
+/// own saturation and an actuator that saturates and reports its scale
+/// (`report_applied_scale`) give the same run, bit for bit.
+#[test]
+fn anti_windup_holds_the_integral_while_saturated() {
+    const MAX_LINEAR: f64 = 0.1;
+    #[derive(Clone, Copy, PartialEq)]
+    enum Limit {
+        InServo,
+        InActuator,
+    }
+    let run = |anti_windup: bool, limit: Limit| -> Vec<f64> {
+        let mut b = Servo::builder().lambda(LAMBDA).period(DT).integral(0.02).anti_windup(anti_windup);
+        if limit == Limit::InServo {
+            b = b.saturation(Saturation::screw(MAX_LINEAR, f64::INFINITY));
+        }
+        let mut servo = b.build().expect("valid");
+        let cd_m_o = desired_pose();
+        let mut camera = FreeCamera::new(Pose::from_translation(Vector3::new(0.2, -0.15, 0.9)));
+        let mut task = Task::with_capacity(8);
+        let mut norms = vec![];
+        for k in 0..2000 {
+            let w_m_o = Pose::from_translation(target_velocity() * (k as f64 * DT));
+            four_points(&mut task, &(camera.c_m_o * w_m_o), &cd_m_o).expect("visible");
+            let out = servo.compute(&task).expect("ok");
+            norms.push(out.error_norm());
+            let v = *out.velocity();
+            if limit == Limit::InActuator {
+                let (applied, scale) = saturate(&v, MAX_LINEAR, f64::INFINITY);
+                servo.report_applied_scale(scale).expect("a scale in [0, 1]");
+                camera.apply(&applied, DT).expect("finite");
+            } else {
+                assert!(v.fixed_rows::<3>(0).norm() <= MAX_LINEAR * (1.0 + 1e-12), "saturated by the servo");
+                camera.apply(&v, DT).expect("finite");
+            }
+        }
+        norms
+    };
+    // The overshoot: the largest ‖e‖ after its first local minimum (the
+    // end of the catch-up), and the iteration after which ‖e‖ < 1e-3.
+    let summary = |e: &[f64]| {
+        let first_min = (1..e.len()).find(|&i| e[i] > e[i - 1]).expect("a minimum");
+        let overshoot = e[first_min..].iter().fold(0.0f64, |m, x| m.max(*x));
+        let settled = e.iter().rposition(|x| *x >= 1e-3).expect("above 1e-3 at the start") + 1;
+        (overshoot, settled, e[e.len() - 1])
+    };
+    let wound = run(false, Limit::InServo);
+    let held = run(true, Limit::InServo);
+    assert_eq!(run(true, Limit::InActuator), held, "an actuator's saturation, reported, acts as the servo's own");
+    assert_eq!(run(false, Limit::InActuator), wound, "without anti-windup the report changes nothing");
+    let (e0, (o_wound, t_wound, f_wound), (o_held, t_held, f_held)) = (wound[0], summary(&wound), summary(&held));
+    eprintln!(
+        "‖e₀‖ {e0:.3e}; PI: overshoot {o_wound:.3e}, settled at {t_wound}, final {f_wound:.1e}; \
+         with anti-windup: overshoot {o_held:.3e}, settled at {t_held}, final {f_held:.1e}"
+    );
+    assert!(o_wound > 0.2 * e0, "the wound-up integral overshoots: {o_wound} of {e0}");
+    assert!(o_held < 0.2 * o_wound, "anti-windup removes most of it: {o_held} against {o_wound}");
+    assert!(t_held < t_wound, "and settles sooner: {t_held} against {t_wound}");
+    assert!(f_held < 1e-6 && f_wound < 1e-6, "both remove the tracking error: {f_held} {f_wound}");
 }

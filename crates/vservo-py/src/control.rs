@@ -201,8 +201,8 @@ fn gain(obj: &Bound<'_, PyAny>) -> PyResult<Gain> {
 impl PyServo {
     /// Servo(gain=0.5, interaction="current", inverse="pinv",
     /// rank_threshold=1e-6, damping=None, saturation=None,
-    /// mounting="free", integral=None, target_motion="static",
-    /// period=None, continuity=None).
+    /// mounting="free", integral=None, anti_windup=False,
+    /// target_motion="static", period=None, continuity=None).
     ///
     /// * gain: λ (1/s), or `(λ0, λ∞, λ'0)` for the adaptive gain
     ///   `λ(x) = (λ0 − λ∞) exp(−λ'0 x / (λ0 − λ∞)) + λ∞` with
@@ -217,11 +217,14 @@ impl PyServo {
     /// * mounting: `"free"` (the command is the camera screw),
     ///   `"eye_in_hand"` or `"eye_to_hand"` (joint velocities; call
     ///   `set_robot_jacobian`).
-    /// * integral μ: PI term; target_motion `"known"`
+    /// * integral μ: PI term; anti_windup: hold it while the command is
+    ///   saturated (by `saturation`, or by the robot: `report_applied_scale`);
+    ///   target_motion `"known"`
     ///   (`set_target_motion`) or `"static"`; period Δt (s); continuity μ (1/s).
     #[new]
     #[pyo3(signature = (gain = None, interaction = "current", inverse = "pinv", rank_threshold = None, damping = None,
-        saturation = None, mounting = "free", integral = None, target_motion = "static", period = None, continuity = None))]
+        saturation = None, mounting = "free", integral = None, anti_windup = false, target_motion = "static", period = None,
+        continuity = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         gain: Option<&Bound<'_, PyAny>>,
@@ -232,6 +235,7 @@ impl PyServo {
         saturation: Option<(f64, f64)>,
         mounting: &str,
         integral: Option<f64>,
+        anti_windup: bool,
         target_motion: &str,
         period: Option<f64>,
         continuity: Option<f64>,
@@ -287,6 +291,7 @@ impl PyServo {
             saturation: saturation.map(|(l, a)| Saturation::screw(l, a)),
             mounting,
             integral,
+            anti_windup,
             target_motion,
             period,
             continuity,
@@ -396,6 +401,13 @@ impl PyServo {
     /// The known target motion `∂ê/∂t` (k,) for `target_motion="known"`.
     fn set_target_motion(&self, de_dt: &Bound<'_, PyAny>) -> PyResult<()> {
         self.lock()?.servo.set_target_motion(&vector(de_dt, "de_dt")?).map_err(core)
+    }
+
+    /// Tells the servo the scale `s` in [0, 1] the robot applied to the
+    /// last command (its own speed limits; 1 when run as given): with
+    /// `anti_windup`, `s < 1` takes back that iteration's integral update.
+    fn report_applied_scale(&self, s: f64) -> PyResult<()> {
+        self.lock()?.servo.report_applied_scale(s).map_err(core)
     }
 
     /// Forgets the integral, continuity and estimator states.

@@ -70,6 +70,31 @@ def test_inverses_gains_saturation_supplied():
     np.testing.assert_allclose(sup.compute(task), vs.Servo(interaction="desired").compute(task), atol=1e-12)
 
 
+def test_anti_windup_holds_the_integral_while_saturated():
+    # The same task twice: the second command differs from the first only
+    # by the integral term charged at the first iteration.
+    task = build_task(START)
+    sat = dict(gain=5.0, integral=0.1, saturation=(0.01, 0.02))
+    wound = vs.Servo(**sat)
+    held = vs.Servo(**sat, anti_windup=True)
+    v1, w1 = wound.compute(task).copy(), held.compute(task).copy()
+    np.testing.assert_array_equal(v1, w1)
+    assert held.saturation_scale < 1
+    assert np.abs(wound.compute(task) - v1).max() > 1e-6, "the integral charged"
+    np.testing.assert_array_equal(held.compute(task), w1)  # held while saturated
+    # A robot that saturates by itself reports the scale it applied.
+    robot = vs.Servo(gain=5.0, integral=0.1, anti_windup=True)
+    u1 = robot.compute(task).copy()
+    robot.report_applied_scale(0.5)
+    np.testing.assert_array_equal(robot.compute(task), u1)
+    robot.report_applied_scale(1.0)
+    assert np.abs(robot.compute(task) - u1).max() > 1e-6
+    with pytest.raises(vs.InputError):
+        robot.report_applied_scale(1.5)
+    with pytest.raises(vs.InputError):
+        vs.Servo(anti_windup=True)  # no integral term to hold
+
+
 def test_secondary_task_moves_along_the_axis_in_the_null_space():
     c_m_o = vs.Pose([0, 0, 1.0])
     task = vs.Task()

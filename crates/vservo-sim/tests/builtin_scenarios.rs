@@ -410,6 +410,42 @@ fn pan_tilt_tracking_p_pi_known_kalman() {
     assert!(tails[3] < 1e-3 * p, "Kalman: {}", tails[3]);
 }
 
+/// Integrator windup (Åström & Hägglund 1995) on a robot's own speed
+/// limits: the pan-tilt head starts 14° from a target orbiting at 3°/s
+/// with 5°/s joint limits. Without anti-windup the PI integral charges
+/// while the head is saturated and the error swings back to most of its
+/// start once caught up; `anti_windup = true` holds it while the robot
+/// scales the command, the swing stays small and the error settles sooner.
+/// Both end with the tracking error removed (the held one the closer).
+#[test]
+fn pan_tilt_pi_anti_windup_on_the_joint_speed_limits() {
+    let held = scenario("pan-tilt-tracking-pi-saturated");
+    assert!(held.control.anti_windup);
+    let mut wound = held.clone();
+    wound.control.anti_windup = false;
+    let summary = |s: &Scenario| {
+        let (r, rec) = run_scenario(s);
+        assert_eq!(r.outcome, Outcome::IterationLimit, "{}", r.message);
+        let e: Vec<f64> = rec.rows().iter().map(|r| r.e_norm).collect();
+        let first_min = (1..e.len()).find(|&i| e[i] > e[i - 1]).expect("a minimum");
+        let swing = e[first_min..].iter().fold(0.0f64, |m, x| m.max(*x));
+        let settled = e.iter().rposition(|x| *x >= 1e-3).expect("above 1e-3 at the start") + 1;
+        (e[0], swing, settled, tail_error(&rec, s.dt, 5.0))
+    };
+    let (e0, swing_wound, settled_wound, tail_wound) = summary(&wound);
+    let (_, swing_held, settled_held, tail_held) = summary(&held);
+    println!(
+        "‖e₀‖ {e0:.3e}; PI: swing back to {swing_wound:.3e}, below 1e-3 from iteration {settled_wound}, tail {tail_wound:.1e}; \
+         anti-windup: {swing_held:.3e}, {settled_held}, {tail_held:.1e}"
+    );
+    assert!(swing_wound > 0.5 * e0, "the wound-up integral swings back: {swing_wound} of {e0}");
+    assert!(swing_held < 0.1 * swing_wound, "held, far less: {swing_held}");
+    assert!(settled_held < settled_wound, "{settled_held} against {settled_wound}");
+    // P leaves 5.2e-2 (`pan_tilt_tracking_p_pi_known_kalman`).
+    assert!(tail_held < 1e-4 && tail_wound < 1e-4, "both track: {tail_held} {tail_wound}");
+    assert!(tail_held < tail_wound);
+}
+
 /// Seed 000 p. 70, "Coarse calibration": intrinsics 15% and 30 px wrong,
 /// IBVS still converges in the image — and, since the desired image was
 /// taken with the same camera, to the desired pose.

@@ -67,10 +67,10 @@ struct Mutation {
 /// The settings tried. Left out: those whose effect depends on what the
 /// run meets, not on the scenario's structure (`run_through_local_minimum`
 /// acts only at a local minimum, `rank_threshold` only when `L̂` is that
-/// ill-conditioned, a speed limit or the saturation rule only when a
-/// limit is reached) and the `[noise] seed`, which acts when a noise does
-/// (a seed with nothing random gets a warning).; each has its own
-/// test.
+/// ill-conditioned, a speed limit, the saturation rule or `anti_windup`
+/// only when a limit is reached) and the `[noise] seed`, which acts when
+/// a noise does (a seed with nothing random gets a warning); each has its
+/// own test.
 fn mutations() -> Vec<Mutation> {
     vec![
         set("control.interaction", "\"desired\""),

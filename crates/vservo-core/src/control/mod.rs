@@ -50,6 +50,7 @@ mod continuity;
 mod extra_columns;
 mod free_camera;
 mod gain;
+mod integral;
 mod interaction;
 mod large_projection;
 mod mounting;

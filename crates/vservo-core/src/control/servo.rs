@@ -7,6 +7,7 @@ use super::{
     command::{apply_secondary, finish_command},
     continuity::Transition,
     extra_columns::write_extra,
+    integral::IntegralTerm,
     interaction::{empty_task, ensure_capacity, write_l_hat},
     mounting::ControlMap,
     normal::{MAX_COLS, MAX_ROWS, NormalEquations},
@@ -218,8 +219,7 @@ pub struct Servo {
     meas: Vec<f64>,
     known: Vec<f64>,
     known_dim: Option<usize>,
-    integral: Vec<f64>,
-    integral_dim: usize,
+    integral: IntegralTerm,
     filter: Option<TargetMotionFilter>,
     prev_e: Vec<f64>,
     prev_dim: Option<usize>,
@@ -260,8 +260,7 @@ impl Servo {
             meas: Vec::new(),
             known: Vec::new(),
             known_dim: None,
-            integral: Vec::new(),
-            integral_dim: 0,
+            integral: IntegralTerm::default(),
             filter,
             prev_e: Vec::new(),
             prev_dim: None,
@@ -316,10 +315,24 @@ impl Servo {
         self.transition.switch();
     }
 
+    /// Tells the servo the scale `s ∈ [0, 1]` the actuator applied to the
+    /// last command (a robot's own speed limits; 1 when it ran the command
+    /// as given). With [`ServoConfig::anti_windup`], `s < 1` takes back the
+    /// integral update of that iteration, bit for bit, as the servo's own
+    /// saturation does; otherwise nothing happens.
+    ///
+    /// Errors: `s` outside `[0, 1]` or not finite.
+    pub fn report_applied_scale(&mut self, s: f64) -> Result<()> {
+        if super::integral::saturated(s)? && self.config.anti_windup {
+            self.integral.undo();
+        }
+        Ok(())
+    }
+
     /// Resets the integral term, the target-motion estimate and the last
     /// command; with continuity, the next iteration starts from rest.
     pub fn reset(&mut self) {
-        self.integral_dim = 0;
+        self.integral.reset();
         self.prev_dim = None;
         self.measured_set = false;
         if let Some(f) = &mut self.filter {
@@ -475,14 +488,7 @@ impl Servo {
             }
         }
         if self.config.integral.is_some() {
-            if self.integral_dim != k {
-                if self.integral.len() < k {
-                    self.integral.resize(k, 0.0);
-                }
-                self.integral[..k].fill(0.0);
-                self.integral_dim = k;
-            }
-            for (r, x) in rate.iter_mut().zip(&self.integral) {
+            for (r, x) in rate.iter_mut().zip(self.integral.current(k)) {
                 *r += x;
             }
             has_rate = true;
@@ -532,11 +538,10 @@ impl Servo {
         let (velocity, scale, transition_weight) =
             finish_command(&mut self.transition, &self.map, self.config.saturation.as_ref(), &mut self.u)?;
 
-        // State for the next iteration.
+        // State for the next iteration (anti-windup: the integral is held
+        // while saturated).
         if let Some(mu) = self.config.integral {
-            for (i, x) in self.integral[..k].iter_mut().enumerate() {
-                *x += mu * e[i];
-            }
+            self.integral.update(mu, e, self.config.anti_windup && scale < 1.0);
         }
         if self.prev_e.len() < k {
             self.prev_e.resize(k, 0.0);

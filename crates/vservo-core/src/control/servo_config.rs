@@ -21,6 +21,14 @@ pub struct ServoConfig {
     /// Integral (PI) term `I_{k+1} = I_k + μ e_k` with this `μ` (per
     /// iteration), used as an estimate of `∂e/∂t`.
     pub integral: Option<f64>,
+    /// Anti-windup by conditional integration: while the command is
+    /// saturated (by `saturation`, scale < 1, or by the actuator, see
+    /// [`Servo::report_applied_scale`]) the integral term is held, so a
+    /// long saturated transient does not charge it and cause an overshoot
+    /// once the command leaves saturation (Åström & Hägglund, *PID
+    /// Controllers: Theory, Design and Tuning*, 1995, "Integrator
+    /// windup"). Needs `integral`.
+    pub anti_windup: bool,
     /// How the target motion `∂ê/∂t` is obtained.
     pub target_motion: TargetMotion,
     /// Control period `Δt` (s): needed by the estimated target motion and
@@ -46,6 +54,7 @@ impl Default for ServoConfig {
             saturation: None,
             mounting: Mounting::FreeCamera,
             integral: None,
+            anti_windup: false,
             target_motion: TargetMotion::Static,
             period: None,
             continuity: None,
@@ -72,6 +81,12 @@ impl ServoConfig {
         };
         if let Some(mu) = self.integral {
             positive("integral gain", mu)?;
+        }
+        if self.anti_windup && self.integral.is_none() {
+            return Err(Error::InvalidParameter {
+                what: "anti-windup",
+                reason: "it holds the integral term while saturated, and there is none".into(),
+            });
         }
         if let Some(dt) = self.period {
             positive("control period", dt)?;
@@ -143,6 +158,12 @@ impl ServoBuilder {
     /// Integral term with rate `μ` per iteration.
     pub fn integral(mut self, mu: f64) -> Self {
         self.0.integral = Some(mu);
+        self
+    }
+    /// Holds the integral term while the command is saturated
+    /// ([`ServoConfig::anti_windup`]).
+    pub fn anti_windup(mut self, on: bool) -> Self {
+        self.0.anti_windup = on;
         self
     }
     /// Target-motion handling.

@@ -116,6 +116,11 @@ pub struct StackConfig {
     pub mounting: Mounting,
     /// Optional saturation of the final command.
     pub saturation: Option<Saturation>,
+    /// Hold every level's integral term while the command is saturated, by
+    /// `saturation` or by the actuator
+    /// ([`PriorityStack::report_applied_scale`]): conditional integration,
+    /// as [`ServoConfig::anti_windup`](super::ServoConfig::anti_windup).
+    pub anti_windup: bool,
     /// Control period `Δt` (s), needed by the continuity term and by the
     /// estimated target motion.
     pub period: Option<f64>,
@@ -129,6 +134,7 @@ impl Default for StackConfig {
             inverse: InverseMethod::default(),
             mounting: Mounting::FreeCamera,
             saturation: None,
+            anti_windup: false,
             period: None,
             continuity: None,
         }
@@ -277,6 +283,19 @@ impl PriorityStack {
     /// from rest.
     pub fn restart(&mut self) {
         self.transition.restart();
+    }
+
+    /// Tells the stack the scale `s ∈ [0, 1]` the actuator applied to the
+    /// last command (as [`Servo::report_applied_scale`](super::Servo::report_applied_scale)):
+    /// with [`StackConfig::anti_windup`], `s < 1` takes back that
+    /// iteration's update of every level's integral.
+    ///
+    /// Errors: `s` outside `[0, 1]` or not finite.
+    pub fn report_applied_scale(&mut self, s: f64) -> Result<()> {
+        if super::integral::saturated(s)? && self.config.anti_windup {
+            self.levels.iter_mut().for_each(|l| l.integral.undo());
+        }
+        Ok(())
     }
 
     /// Resets every level's integral term and target-motion estimate, and
@@ -471,14 +490,14 @@ impl PriorityStack {
         let switched = self.transition_pending_hint(changed);
         let (velocity, scale, transition_weight) =
             finish_command(&mut self.transition, &self.map, self.config.saturation.as_ref(), &mut self.u)?;
-        // State for the next iteration: integrals and last errors.
+        // State for the next iteration: integrals (held while saturated
+        // under anti-windup) and last errors.
+        let hold = self.config.anti_windup && scale < 1.0;
         for (state, level) in self.levels.iter_mut().zip(levels) {
             let e = level.task.error();
             let k = e.len();
             if let Some(mu) = level.integral {
-                for (x, v) in state.integral[..k].iter_mut().zip(e) {
-                    *x += mu * v;
-                }
+                state.integral.update(mu, e, hold);
             }
             if state.prev_e.len() < k {
                 state.prev_e.resize(k, 0.0);

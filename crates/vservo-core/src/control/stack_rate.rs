@@ -3,7 +3,7 @@
 //! Kalman estimate (seed 000, "Target tracking", "PI controller", "Target
 //! tracking by estimating the target velocity").
 
-use super::{Level, TargetMotion, TargetMotionFilter};
+use super::{Level, TargetMotion, TargetMotionFilter, integral::IntegralTerm};
 use crate::{Error, Result};
 
 /// What a [`PriorityStack`] keeps of one level from one iteration to the
@@ -11,8 +11,7 @@ use crate::{Error, Result};
 /// error (buffers grown once, no allocation afterwards).
 #[derive(Debug, Clone, Default)]
 pub(super) struct LevelState {
-    pub(super) integral: Vec<f64>,
-    pub(super) integral_dim: usize,
+    pub(super) integral: IntegralTerm,
     pub(super) known: Vec<f64>,
     pub(super) known_dim: Option<usize>,
     pub(super) filter: Option<(super::KalmanConfig, TargetMotionFilter)>,
@@ -25,7 +24,7 @@ pub(super) struct LevelState {
 impl LevelState {
     /// Clears the integral, the filter and the last error.
     pub(super) fn reset(&mut self) {
-        self.integral_dim = 0;
+        self.integral.reset();
         self.prev_dim = None;
         if let Some((_, f)) = &mut self.filter {
             f.reset();
@@ -95,14 +94,7 @@ pub(super) fn level_rate(
         }
     }
     if level.integral.is_some() {
-        if state.integral_dim != k {
-            if state.integral.len() < k {
-                state.integral.resize(k, 0.0);
-            }
-            state.integral[..k].fill(0.0);
-            state.integral_dim = k;
-        }
-        rate.iter_mut().zip(&state.integral).for_each(|(r, x)| *r += x);
+        rate.iter_mut().zip(state.integral.current(k)).for_each(|(r, x)| *r += x);
         has_rate = true;
     }
     if let Some((_, f)) = &state.filter {

@@ -238,6 +238,7 @@ fn servo_config(c: &ControlSpec, dt: f64, mounting: Mounting) -> Result<ServoCon
         saturation: None,
         mounting,
         integral: c.integral,
+        anti_windup: c.anti_windup && c.integral.is_some(),
         target_motion,
         period: Some(dt),
         continuity: c.continuity,

@@ -480,6 +480,7 @@ impl Simulation {
                 };
                 self.robot.step(&command, dt)?
             };
+            self.report_applied_scale(report.saturation)?;
             if let Some(sec) = &mut self.secondary {
                 sec.advance(&report.applied_camera_screw, dt);
             }

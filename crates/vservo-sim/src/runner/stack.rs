@@ -116,6 +116,7 @@ impl StackLaw {
             inverse: config.inverse,
             mounting: config.mounting,
             saturation: config.saturation,
+            anti_windup: scenario.control.anti_windup,
             period: config.period,
             continuity: config.continuity,
         })?;
@@ -227,6 +228,17 @@ impl Simulation {
         match &mut self.stack {
             Some(s) => s.stack.set_measured_velocity(u)?,
             None => self.servo.set_measured_velocity(u)?,
+        }
+        Ok(())
+    }
+
+    /// The scale `k ∈ (0, 1]` the robot's speed limits applied to the last
+    /// command: with `[control] anti_windup`, `k < 1` holds the integral
+    /// terms (conditional integration).
+    pub(super) fn report_applied_scale(&mut self, k: f64) -> Result<(), SimError> {
+        match &mut self.stack {
+            Some(s) => s.stack.report_applied_scale(k)?,
+            None => self.servo.report_applied_scale(k)?,
         }
         Ok(())
     }

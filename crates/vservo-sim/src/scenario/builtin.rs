@@ -101,6 +101,10 @@ pub const ALL: &[Builtin] = &[
         "Pan-tilt tracking of a target at constant speed, P control: constant tracking error"
     ),
     builtin!("pan-tilt-tracking-pi", "Pan-tilt tracking, PI control: the tracking error vanishes"),
+    builtin!(
+        "pan-tilt-tracking-pi-saturated",
+        "Pan-tilt PI tracking from far off with 5 deg/s joint limits; anti-windup holds the integral while saturated"
+    ),
     builtin!("pan-tilt-tracking-known", "Pan-tilt tracking with the known target motion as feed-forward"),
     builtin!(
         "pan-tilt-tracking-kalman",

@@ -138,6 +138,11 @@ pub struct ControlSpec {
     /// Integral (PI) gain μ: `I_{k+1} = I_k + μ e_k`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub integral: Option<f64>,
+    /// Anti-windup of the integral term (default false): the integral is
+    /// held at every iteration whose command the robot's speed limits
+    /// scaled down (conditional integration).
+    #[serde(default, skip_serializing_if = "super::is_false")]
+    pub anti_windup: bool,
     /// Target-motion compensation (default `none`).
     #[serde(default)]
     pub feed_forward: FeedForwardSpec,

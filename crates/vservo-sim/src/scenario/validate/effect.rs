@@ -39,6 +39,31 @@ pub(super) fn check_effects(s: &Scenario) -> Check {
             ));
         }
     }
+    if s.control.anti_windup {
+        let integral =
+            s.control.integral.is_some() || s.control.levels.iter().any(|l| l.integral.is_some_and(|m| m > 0.0));
+        if !integral {
+            return Err(issue(
+                "control.anti_windup",
+                "it holds the integral term while the robot saturates, and there is none (control.integral): it has no effect",
+            ));
+        }
+        let limited = match &s.robot {
+            RobotSpec::FreeCamera { max_linear_speed, max_angular_speed_deg, .. } => {
+                max_linear_speed.is_some() || max_angular_speed_deg.is_some()
+            }
+            RobotSpec::PanTilt { max_joint_speed_deg, .. } => max_joint_speed_deg.is_some(),
+            RobotSpec::Unicycle { max_speed, .. } => max_speed.is_some(),
+            // An arm always has its model's joint speed limits.
+            RobotSpec::Arm { .. } | RobotSpec::EyeToHand { .. } => true,
+        };
+        if !limited {
+            return Err(issue(
+                "control.anti_windup",
+                "it holds the integral term while the robot's speed limits scale the command, and [robot] sets none: it has no effect",
+            ));
+        }
+    }
     // (Robots other than the free camera are refused by `validate`.)
     if s.control.saturation != SaturationSpec::default()
         && matches!(s.robot, RobotSpec::FreeCamera { max_linear_speed: None, max_angular_speed_deg: None, .. })
@@ -143,6 +168,14 @@ mod tests {
             (refusal("pbvs-cdtc-tu", |t| format!("{t}\n[noise]\npixel_sigma = 0.5\n")), "noise.pixel_sigma"),
             (refusal("stack-tracking-kalman", |t| t.replace("[control]\n", "[control]\ngain = 0.7\n")), "control.gain"),
             (refusal("moments-images", |t| t.replace("[image]", "[image]\ndot_radius = 0.02")), "image.dot_radius"),
+            (
+                refusal("ibvs-4-points-saturated", |t| t.replace("[control]", "[control]\nanti_windup = true")),
+                "control.anti_windup",
+            ),
+            (
+                refusal("pan-tilt-tracking-pi", |t| t.replace("[control]", "[control]\nanti_windup = true")),
+                "control.anti_windup",
+            ),
         ];
         for (message, key) in &cases {
             assert!(message.contains(key), "names its key `{key}`: {message}");
