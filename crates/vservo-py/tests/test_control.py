@@ -71,26 +71,29 @@ def test_inverses_gains_saturation_supplied():
 
 
 def test_anti_windup_holds_the_integral_while_saturated():
-    # The same task twice: the second command differs from the first only
-    # by the integral term charged at the first iteration.
-    task = build_task(START)
+    # Three saturated iterations far from the goal, then one near it (not
+    # saturated): a held integral is still zero there, a wound one is not.
+    far, near = build_task(START), build_task(vs.Pose([0.0005, 0, 0.75]))
     sat = dict(gain=5.0, integral=0.1, saturation=(0.01, 0.02))
-    wound = vs.Servo(**sat)
+
+    def after_far(servo, scales=None):
+        for k in range(3):
+            servo.compute(far)
+            if scales is not None:
+                servo.report_applied_scale(scales[k])
+        return servo.compute(near)
+
+    fresh = vs.Servo(**sat, anti_windup=True).compute(near)
     held = vs.Servo(**sat, anti_windup=True)
-    v1, w1 = wound.compute(task).copy(), held.compute(task).copy()
-    np.testing.assert_array_equal(v1, w1)
-    assert held.saturation_scale < 1
-    assert np.abs(wound.compute(task) - v1).max() > 1e-6, "the integral charged"
-    np.testing.assert_array_equal(held.compute(task), w1)  # held while saturated
+    np.testing.assert_array_equal(after_far(held), fresh)
+    assert held.saturation_scale == 1.0
+    assert np.abs(after_far(vs.Servo(**sat)) - fresh).max() > 1e-3, "the integral wound up"
     # A robot that saturates by itself reports the scale it applied.
-    robot = vs.Servo(gain=5.0, integral=0.1, anti_windup=True)
-    u1 = robot.compute(task).copy()
-    robot.report_applied_scale(0.5)
-    np.testing.assert_array_equal(robot.compute(task), u1)
-    robot.report_applied_scale(1.0)
-    assert np.abs(robot.compute(task) - u1).max() > 1e-6
+    robot = dict(gain=5.0, integral=0.1, anti_windup=True)
+    np.testing.assert_array_equal(after_far(vs.Servo(**robot), [0.5, 0.5, 0.5]), fresh)
+    assert np.abs(after_far(vs.Servo(**robot), [1.0, 1.0, 1.0]) - fresh).max() > 1e-3
     with pytest.raises(vs.InputError):
-        robot.report_applied_scale(1.5)
+        vs.Servo(**robot).report_applied_scale(1.5)
     with pytest.raises(vs.InputError):
         vs.Servo(anti_windup=True)  # no integral term to hold
 
