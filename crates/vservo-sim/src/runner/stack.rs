@@ -234,8 +234,12 @@ impl Simulation {
 
     /// The scale `k ∈ (0, 1]` the robot's speed limits applied to the last
     /// command: with `[control] anti_windup`, `k < 1` holds the integral
-    /// terms (conditional integration).
+    /// terms (conditional integration). Without it nothing is read (a
+    /// user's `Robot` is not held to its report there).
     pub(super) fn report_applied_scale(&mut self, k: f64) -> Result<(), SimError> {
+        if !self.scenario.control.anti_windup {
+            return Ok(());
+        }
         match &mut self.stack {
             Some(s) => s.stack.report_applied_scale(k)?,
             None => self.servo.report_applied_scale(k)?,
